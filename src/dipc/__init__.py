@@ -1,0 +1,36 @@
+"""dipc: the double inverted pendulum on a cart.
+
+A verified model (paper eq. 7-9), the DB-SMC of the paper with LQR and classical-SMC baselines,
+one closed-loop simulator (numpy reference path and a numba-compiled engine) and the paper's
+reproduction.  State order everywhere: ``(x0, x0_dot, phi1, phi1_dot, phi2, phi2_dot)`` in
+``(m, m/s, rad, rad/s, rad, rad/s)``.
+"""
+
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+from .controllers import CONTROLLERS, DBSMC, LQR, SMC, NoControl, lqr_design, make_controller
+from .model import (
+    STATE_NAMES,
+    STATE_UNITS,
+    UPRIGHT,
+    accelerations,
+    affine_terms,
+    coriolis_matrix,
+    dynamics,
+    energy,
+    gravity_vector,
+    input_matrix,
+    linearize,
+    mass_matrix,
+)
+from .params import DIPCParams
+from .simulate import SimResult, simulate, simulate_reference
+
+__all__ = [
+    "__version__", "DIPCParams", "dynamics", "simulate", "simulate_reference", "SimResult",
+    "mass_matrix", "coriolis_matrix", "gravity_vector", "input_matrix", "accelerations", "affine_terms",
+    "energy", "linearize", "STATE_NAMES", "STATE_UNITS", "UPRIGHT",
+    "CONTROLLERS", "DBSMC", "LQR", "SMC", "NoControl", "lqr_design", "make_controller",
+]

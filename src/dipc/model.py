@@ -1,0 +1,184 @@
+"""The DIPC model in matrix form (paper eq. 7-9): the readable numpy path.
+
+State ``x = (x0, x0_dot, phi1, phi1_dot, phi2, phi2_dot)`` [m, m/s, rad, rad/s, rad, rad/s],
+generalised coordinates ``q = (x0, phi1, phi2)``.  Angles are absolute, measured from the
+upward vertical, positive when the pendulum leans towards +x (the direction of positive cart
+motion and of positive force ``u``).  See ``docs/model.md`` for the convention table.
+
+Every entry of D, C and G comes from :mod:`dipc.kernels`, the single definition shared with the
+compiled engine; this module assembles the matrices and solves with :func:`numpy.linalg.solve`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import kernels
+from .params import DIPCParams
+
+__all__ = [
+    "STATE_NAMES",
+    "STATE_UNITS",
+    "UPRIGHT",
+    "mass_matrix",
+    "coriolis_matrix",
+    "gravity_vector",
+    "input_matrix",
+    "accelerations",
+    "affine_terms",
+    "dynamics",
+    "energy",
+    "power_input",
+    "linearize",
+    "controllability_matrix",
+    "as_state",
+]
+
+FloatArray = NDArray[np.float64]
+
+STATE_NAMES: tuple[str, ...] = ("x0", "x0_dot", "phi1", "phi1_dot", "phi2", "phi2_dot")
+STATE_UNITS: tuple[str, ...] = ("m", "m/s", "rad", "rad/s", "rad", "rad/s")
+#: The upright equilibrium (cart at the origin).
+UPRIGHT: FloatArray = np.zeros(6)
+UPRIGHT.setflags(write=False)
+
+
+def as_state(x, name: str = "x") -> FloatArray:
+    """Coerce to a finite float64 state of shape (6,), or raise ``ValueError`` naming ``name``."""
+    arr = np.asarray(x, dtype=np.float64)
+    if arr.shape != (6,):
+        raise ValueError(f"{name} must have shape (6,) in the order {STATE_NAMES}, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"all components of {name} must be finite, got {arr.tolist()}")
+    return arr
+
+
+def mass_matrix(phi1: float, phi2: float, params: DIPCParams) -> FloatArray:
+    """Inertia matrix D(phi) of eq. (7), shape (3, 3), symmetric positive definite [kg, kg m, kg m^2]."""
+    d11, d12, d13, d22, d23, d33 = kernels.mass_entries(phi1, phi2, params.as_array())
+    return np.array([[d11, d12, d13], [d12, d22, d23], [d13, d23, d33]])
+
+
+def coriolis_matrix(phi1: float, phi1_dot: float, phi2: float, phi2_dot: float, params: DIPCParams) -> FloatArray:
+    """Coriolis/centrifugal matrix C(phi, phi_dot) of eq. (7), shape (3, 3)."""
+    c12, c13, c23, c32 = kernels.coriolis_entries(phi1, phi1_dot, phi2, phi2_dot, params.as_array())
+    return np.array([[0.0, c12, c13], [0.0, 0.0, c23], [0.0, c32, 0.0]])
+
+
+def gravity_vector(phi1: float, phi2: float, params: DIPCParams) -> FloatArray:
+    """Gravity vector G(phi) of eq. (7), shape (3,) [N, N m, N m]."""
+    G2, G3 = kernels.gravity_entries(phi1, phi2, params.as_array())
+    return np.array([0.0, G2, G3])
+
+
+def input_matrix() -> FloatArray:
+    """H = (1, 0, 0)^T of eq. (7): the force acts on the cart coordinate only."""
+    return np.array([1.0, 0.0, 0.0])
+
+
+def accelerations(x, u: float, params: DIPCParams) -> FloatArray:
+    """``q_ddot = (x0_ddot, phi1_ddot, phi2_ddot)`` from eq. (8), by a linear solve.
+
+    Solves ``D q_ddot = H u - C q_dot - G``; no inverse is formed.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    qd = x[[1, 3, 5]]
+    D = mass_matrix(x[2], x[4], params)
+    C = coriolis_matrix(x[2], x[3], x[4], x[5], params)
+    G = gravity_vector(x[2], x[4], params)
+    return np.linalg.solve(D, input_matrix() * u - C @ qd - G)
+
+
+def affine_terms(x, params: DIPCParams) -> tuple[FloatArray, FloatArray]:
+    """``(f, g)`` of eq. (9), each shape (3,): ``q_ddot = f(x) + g(x) u``.
+
+    ``f = D^{-1}(-C q_dot - G)`` and ``g = D^{-1} H``, from one solve with two right-hand sides.
+    ``g[2]`` is the paper's ``g2(x)`` [rad/s^2 per N], which the DB-SMC divides by.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    qd = x[[1, 3, 5]]
+    D = mass_matrix(x[2], x[4], params)
+    C = coriolis_matrix(x[2], x[3], x[4], x[5], params)
+    G = gravity_vector(x[2], x[4], params)
+    rhs = np.column_stack([-C @ qd - G, input_matrix()])
+    sol = np.linalg.solve(D, rhs)
+    return sol[:, 0], sol[:, 1]
+
+
+def dynamics(x, u: float, params: DIPCParams) -> FloatArray:
+    """State derivative ``x_dot = F(x, u)`` of eq. (9), shape (6,), paper order.
+
+    Parameters
+    ----------
+    x : array_like, shape (6,)
+        ``(x0, x0_dot, phi1, phi1_dot, phi2, phi2_dot)`` [m, m/s, rad, rad/s, rad, rad/s].
+    u : float
+        Force on the cart [N].
+    params : DIPCParams
+        Plant parameters.
+
+    Returns
+    -------
+    numpy.ndarray, shape (6,)
+        ``(x0_dot, x0_ddot, phi1_dot, phi1_ddot, phi2_dot, phi2_ddot)``.
+
+    Examples
+    --------
+    >>> import numpy as np, dipc
+    >>> dipc.dynamics(np.zeros(6), 0.0, dipc.DIPCParams())
+    array([0., 0., 0., 0., 0., 0.])
+    """
+    x = np.asarray(x, dtype=np.float64)
+    qdd = accelerations(x, u, params)
+    return np.array([x[1], qdd[0], x[3], qdd[1], x[5], qdd[2]])
+
+
+def energy(x, params: DIPCParams) -> float:
+    """Total mechanical energy ``T + V`` [J] (``V = 0`` at pivot height)."""
+    x = np.asarray(x, dtype=np.float64)
+    qd = x[[1, 3, 5]]
+    D = mass_matrix(x[2], x[4], params)
+    _, rho2, rho3, _, _, _ = params.rho
+    return float(0.5 * qd @ D @ qd + params.g * (rho2 * np.cos(x[2]) + rho3 * np.cos(x[4])))
+
+
+def power_input(x, u: float) -> float:
+    """Power delivered by the cart force, ``u * x0_dot`` [W]; equals ``dE/dt`` (no friction)."""
+    return float(u * np.asarray(x, dtype=np.float64)[1])
+
+
+def linearize(params: DIPCParams) -> tuple[FloatArray, FloatArray]:
+    """Analytic linearization ``x_dot = A x + B u`` about the upright equilibrium.
+
+    At upright ``C = 0`` to first order and ``dG/dphi = -g diag(0, rho2, rho3)``, so
+    ``q_ddot = D0^{-1}(g diag(0, rho2, rho3) q + H u)`` with ``D0 = D(0, 0)``.
+
+    Returns
+    -------
+    A : numpy.ndarray, shape (6, 6)
+    B : numpy.ndarray, shape (6, 1)
+        Both in the paper's state order.
+    """
+    _, rho2, rho3, _, _, _ = params.rho
+    D0 = mass_matrix(0.0, 0.0, params)
+    Kq = params.g * np.diag([0.0, rho2, rho3])
+    M = np.linalg.solve(D0, np.column_stack([Kq, input_matrix()]))
+    Aq, Bq = M[:, :3], M[:, 3]
+    A = np.zeros((6, 6))
+    B = np.zeros((6, 1))
+    for i in range(3):
+        A[2 * i, 2 * i + 1] = 1.0
+        for j in range(3):
+            A[2 * i + 1, 2 * j] = Aq[i, j]
+        B[2 * i + 1, 0] = Bq[i]
+    return A, B
+
+
+def controllability_matrix(A: FloatArray, B: FloatArray) -> FloatArray:
+    """``[B, AB, ..., A^{n-1} B]``."""
+    n = A.shape[0]
+    cols = [B]
+    for _ in range(n - 1):
+        cols.append(A @ cols[-1])
+    return np.hstack(cols)

@@ -1,0 +1,192 @@
+"""Physical parameters of the double inverted pendulum on a cart.
+
+The defaults are Table 1 of the DB-SMC paper.  Table 1 gives no joint-to-centre-of-mass
+distances ``r1``, ``r2`` and does not say about which point ``J1``, ``J2`` are taken; dipc
+takes uniform links (``r_i = L_i / 2``) and inertias about each link's centre of mass, which is
+what the paper's own matrix form (7) implies (``rho4 = m_p1 r1^2 + m_p2 L1^2 + J1`` is the
+parallel-axis theorem applied to a centroidal ``J1``).  See ``docs/model.md``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["DIPCParams", "PARAM_UNITS"]
+
+#: Unit of every field of :class:`DIPCParams`.
+PARAM_UNITS: dict[str, str] = {
+    "m_c": "kg",
+    "m_p1": "kg",
+    "m_p2": "kg",
+    "L1": "m",
+    "L2": "m",
+    "r1": "m",
+    "r2": "m",
+    "J1": "kg m^2",
+    "J2": "kg m^2",
+    "g": "m/s^2",
+}
+
+_DESCRIPTIONS: dict[str, str] = {
+    "m_c": "cart mass",
+    "m_p1": "mass of the first (lower) pendulum",
+    "m_p2": "mass of the second (upper) pendulum",
+    "L1": "length of the first pendulum (joint to joint)",
+    "L2": "length of the second pendulum",
+    "r1": "distance from the cart joint to the centre of mass of pendulum 1 (default L1/2)",
+    "r2": "distance from the middle joint to the centre of mass of pendulum 2 (default L2/2)",
+    "J1": "moment of inertia of pendulum 1 about its centre of mass",
+    "J2": "moment of inertia of pendulum 2 about its centre of mass",
+    "g": "gravitational acceleration",
+}
+
+
+@dataclass(frozen=True, slots=True)
+class DIPCParams:
+    """Physical parameters of the DIPC (SI units), frozen and validated.
+
+    Attributes
+    ----------
+    m_c, m_p1, m_p2 : float
+        Cart mass and the two pendulum masses [kg].  Table 1: 0.8, 0.5, 0.3.
+    L1, L2 : float
+        Pendulum lengths [m].  Table 1: 0.3, 0.2.  Only ``L1`` enters the dynamics (the
+        second joint sits at distance ``L1`` from the first); ``L2`` bounds ``r2``.
+    r1, r2 : float or None
+        Joint-to-centre-of-mass distances [m].  ``None`` (the default) means ``L_i / 2``
+        (uniform links); the stored value is then the resolved number.
+    J1, J2 : float
+        Moments of inertia about each pendulum's centre of mass [kg m^2].  Table 1: 0.006.
+    g : float
+        Gravitational acceleration [m/s^2].  Table 1: 9.8.
+
+    Raises
+    ------
+    ValueError
+        If any field is non-finite or non-positive, or ``r_i > L_i``; the message names the field.
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> p = DIPCParams()
+    >>> p.r1, p.r2
+    (0.15, 0.1)
+    >>> heavy = dataclasses.replace(p, m_p2=1.2 * p.m_p2)
+    >>> round(heavy.m_p2, 3)
+    0.36
+    """
+
+    m_c: float = 0.8
+    m_p1: float = 0.5
+    m_p2: float = 0.3
+    L1: float = 0.3
+    L2: float = 0.2
+    r1: float | None = None
+    r2: float | None = None
+    J1: float = 0.006
+    J2: float = 0.006
+    g: float = 9.8
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if value is None and f.name in ("r1", "r2"):
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+                raise ValueError(f"DIPCParams.{f.name} must be a real number, got {value!r}")
+            value = float(value)
+            if not math.isfinite(value):
+                raise ValueError(f"DIPCParams.{f.name} must be finite, got {value!r}")
+            if value <= 0.0:
+                raise ValueError(f"DIPCParams.{f.name} must be positive, got {value!r}")
+            object.__setattr__(self, f.name, value)
+        if self.r1 is None:
+            object.__setattr__(self, "r1", self.L1 / 2.0)
+        if self.r2 is None:
+            object.__setattr__(self, "r2", self.L2 / 2.0)
+        if self.r1 > self.L1:
+            raise ValueError(f"DIPCParams.r1 must not exceed L1 = {self.L1}, got {self.r1}")
+        if self.r2 > self.L2:
+            raise ValueError(f"DIPCParams.r2 must not exceed L2 = {self.L2}, got {self.r2}")
+
+    # ---- derived constants of eq. (7); properties so that they never go stale ----
+    @property
+    def rho(self) -> tuple[float, float, float, float, float, float]:
+        """The constants rho_1 .. rho_6 of eq. (7)."""
+        return (
+            self.m_c + self.m_p1 + self.m_p2,
+            self.m_p1 * self.r1 + self.m_p2 * self.L1,
+            self.m_p2 * self.r2,
+            self.m_p1 * self.r1**2 + self.m_p2 * self.L1**2 + self.J1,
+            self.m_p2 * self.L1 * self.r2,
+            self.m_p2 * self.r2**2 + self.J2,
+        )
+
+    def as_array(self) -> np.ndarray:
+        """The packed float64 vector used by the compiled kernels.
+
+        Order: ``(m_c, m_p1, m_p2, L1, L2, r1, r2, J1, J2, g)``.
+        """
+        return np.array([getattr(self, name) for name in FIELD_NAMES], dtype=np.float64)
+
+    def to_dict(self) -> dict[str, float]:
+        """Plain dict of all fields (``r1``, ``r2`` resolved)."""
+        return {name: float(getattr(self, name)) for name in FIELD_NAMES}
+
+    @classmethod
+    def field_names(cls) -> tuple[str, ...]:
+        return FIELD_NAMES
+
+    @classmethod
+    def describe(cls) -> list[tuple[str, str, float | None, str]]:
+        """Rows ``(name, unit, default, description)`` for documentation and the CLI."""
+        return [(f.name, PARAM_UNITS[f.name], f.default, _DESCRIPTIONS[f.name]) for f in fields(cls)]
+
+    # ---- TOML ----
+    @classmethod
+    def from_mapping(cls, data: dict[str, Any], *, source: str = "mapping") -> "DIPCParams":
+        """Build from a mapping of field names; unknown keys raise ``ValueError``."""
+        unknown = sorted(set(data) - set(FIELD_NAMES))
+        if unknown:
+            raise ValueError(
+                f"unknown plant parameter(s) {', '.join(unknown)} in {source}; "
+                f"valid names: {', '.join(FIELD_NAMES)}"
+            )
+        return cls(**data)
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> "DIPCParams":
+        """Load from a TOML file: either top-level keys or a ``[plant]`` table."""
+        path = Path(path)
+        with path.open("rb") as fh:
+            data = tomllib.load(fh)
+        if "plant" in data and isinstance(data["plant"], dict):
+            data = data["plant"]
+        return cls.from_mapping(data, source=str(path))
+
+    def to_toml(self, path: str | Path | None = None) -> str:
+        """Serialise as a ``[plant]`` TOML table; write it to ``path`` if given."""
+        lines = ["[plant]"]
+        for name in FIELD_NAMES:
+            lines.append(f"{name} = {float(getattr(self, name))!r}  # {PARAM_UNITS[name]}")
+        text = "\n".join(lines) + "\n"
+        if path is not None:
+            Path(path).write_text(text)
+        return text
+
+    def replace(self, **changes: Any) -> "DIPCParams":
+        """Same as ``dataclasses.replace(self, **changes)``."""
+        return dataclasses.replace(self, **changes)
+
+
+FIELD_NAMES: tuple[str, ...] = tuple(f.name for f in fields(DIPCParams))
+
+# Indices of the packed parameter vector (see DIPCParams.as_array).
+P_MC, P_M1, P_M2, P_L1, P_L2, P_R1, P_R2, P_J1, P_J2, P_G = range(10)

@@ -1,0 +1,374 @@
+"""The closed-loop simulator: zero-order-hold control, fixed-step RK4 plant, failure as data.
+
+Timing: the controller is sampled at ``t_k = k * dt`` for ``k = 0 .. n-1`` with
+``n = round(t_final / dt)`` (an integer count, never ``while t < t_final``); its output is held
+over ``[t_k, t_k+1)``, during which the plant is integrated by ``substeps`` RK4 steps of
+``dt / substeps``.  The disturbance ``d(t)`` is sampled at the same instants and held likewise.
+The force applied over ``[t_k, t_k+1)`` is::
+
+    u_applied = clip(u_cmd, -u_max, u_max) + d(t_k)
+
+(saturation limits the actuator command; the disturbance is an additive force on the cart,
+u_applied = u + d).  After every sample the state is checked: non-finite -> ``diverged``;
+``|phi1|`` or ``|phi2|`` > pi/2 or ``|x0|`` > ``track_limit`` -> ``fell``.  The arrays then stop
+at the first failing state.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.integrate import solve_ivp
+
+from . import kernels
+from .model import STATE_NAMES, as_state
+from .params import DIPCParams
+
+__all__ = ["SimResult", "simulate", "simulate_reference", "STATUS_OK", "STATUS_FELL", "STATUS_DIVERGED",
+           "FALL_ANGLE", "controller_info", "sample_disturbance"]
+
+STATUS_OK = "ok"
+STATUS_FELL = "fell"
+STATUS_DIVERGED = "diverged"
+#: A pendulum beyond this angle from upright [rad] counts as fallen.
+FALL_ANGLE = math.pi / 2
+
+
+@dataclass(frozen=True)
+class SimResult:
+    """One closed-loop run.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Sample times [s], ``t[k] = k * dt``.
+    x : ndarray, shape (N, 6)
+        States at ``t`` in the paper's order.
+    u : ndarray, shape (N,)
+        Force applied [N] over ``[t[k], t[k] + dt)`` (after saturation, with the disturbance).
+        The last entry is the force the controller would apply at the final state (on failure,
+        the force held when the failure was detected).
+    u_cmd : ndarray, shape (N,)
+        The controller's command before saturation and disturbance.
+    status : str
+        ``"ok"``, ``"fell"`` or ``"diverged"``.
+    message : str
+        Human-readable reason of the status.
+    t_fail : float or None
+        Time of the first failing sample.
+    controller : str
+        Controller name.
+    controller_params : dict
+        Its reported parameters.
+    params : DIPCParams
+        The plant simulated.
+    settings : dict
+        Integration settings (``dt``, ``substeps``, ``t_final``, ``method``, ``u_max``,
+        ``track_limit``).
+    seed : int or None
+        Seed of the disturbance, if any.
+    """
+
+    t: NDArray[np.float64]
+    x: NDArray[np.float64]
+    u: NDArray[np.float64]
+    u_cmd: NDArray[np.float64]
+    status: str
+    message: str
+    t_fail: float | None
+    controller: str
+    controller_params: dict[str, Any]
+    params: DIPCParams
+    settings: dict[str, Any]
+    seed: int | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def success(self) -> bool:
+        return self.status == STATUS_OK
+
+    def column(self, name: str) -> NDArray[np.float64]:
+        """One state column by name (``"x0"``, ``"phi1_dot"``, ...) or ``"u"``/``"t"``."""
+        if name == "t":
+            return self.t
+        if name == "u":
+            return self.u
+        return self.x[:, STATE_NAMES.index(name)]
+
+    def metadata(self) -> dict[str, Any]:
+        from . import __version__
+
+        return {
+            "dipc_version": __version__,
+            "plant": self.params.to_dict(),
+            "controller": {"name": self.controller, "params": self.controller_params},
+            "integration": dict(self.settings),
+            "seed": self.seed,
+            "message": self.message,
+            "t_fail": self.t_fail,
+            **self.extra,
+        }
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON document of a run: arrays ``t, x0, ..., u``, ``status``, ``metadata``."""
+        out: dict[str, Any] = {"t": self.t.tolist()}
+        for i, name in enumerate(STATE_NAMES):
+            out[name] = self.x[:, i].tolist()
+        out["u"] = self.u.tolist()
+        out["status"] = self.status
+        out["metadata"] = self.metadata()
+        return out
+
+
+def controller_info(controller: Callable) -> tuple[str, dict[str, Any]]:
+    """Name and parameters of a controller (dipc's own, or any callable)."""
+    if controller is None:
+        return "none", {}
+    name = getattr(controller, "name", None) or getattr(controller, "__name__", type(controller).__name__)
+    params = controller.params_dict() if hasattr(controller, "params_dict") else {}
+    return str(name), params
+
+
+def sample_disturbance(disturbance, t: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Disturbance samples at ``t``: ``None`` -> zeros; an array of len(t); or a callable ``d(t)``."""
+    if disturbance is None:
+        return np.zeros_like(t)
+    if callable(disturbance):
+        d = np.array([float(disturbance(float(tk))) for tk in t])
+    else:
+        d = np.asarray(disturbance, dtype=np.float64).reshape(-1)
+        if d.shape != t.shape:
+            raise ValueError(f"disturbance array must have {t.size} samples (one per control period), got {d.size}")
+    if not np.all(np.isfinite(d)):
+        raise ValueError("disturbance must be finite at every sample")
+    return d
+
+
+def _check_settings(t_final, dt, substeps, u_max, track_limit) -> int:
+    for name, v in (("t_final", t_final), ("dt", dt)):
+        if not (isinstance(v, (int, float, np.floating)) and math.isfinite(v) and v > 0):
+            raise ValueError(f"{name} must be a positive finite number, got {v!r}")
+    n = int(round(t_final / dt))
+    if n < 1:
+        raise ValueError(f"t_final ({t_final}) must be at least one control period dt ({dt})")
+    if abs(n * dt - t_final) > 1e-9 * max(1.0, t_final):
+        raise ValueError(f"t_final ({t_final}) must be a whole number of control periods dt ({dt})")
+    if not (isinstance(substeps, (int, np.integer)) and substeps >= 1):
+        raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
+    for name, v in (("u_max", u_max), ("track_limit", track_limit)):
+        if v is not None and not (math.isfinite(v) and v > 0):
+            raise ValueError(f"{name} must be a positive finite number or None, got {v!r}")
+    return n
+
+
+def _rk4_step(x, u, P, h, k1, k2, k3, k4, tmp):
+    kernels.state_derivative(x, u, P, k1)
+    np.multiply(k1, 0.5 * h, out=tmp)
+    tmp += x
+    kernels.state_derivative(tmp, u, P, k2)
+    np.multiply(k2, 0.5 * h, out=tmp)
+    tmp += x
+    kernels.state_derivative(tmp, u, P, k3)
+    np.multiply(k3, h, out=tmp)
+    tmp += x
+    kernels.state_derivative(tmp, u, P, k4)
+    return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+def simulate(
+    controller: Callable[[float, np.ndarray], float] | None,
+    x0,
+    *,
+    params: DIPCParams | None = None,
+    t_final: float = 10.0,
+    dt: float = 1e-3,
+    substeps: int = 1,
+    disturbance=None,
+    u_max: float | None = None,
+    track_limit: float | None = None,
+    seed: int | None = None,
+    method: str = "auto",
+) -> SimResult:
+    """Simulate the closed loop ``x_dot = F(x, u)`` under ``controller``.
+
+    Parameters
+    ----------
+    controller : callable ``(t, x) -> u`` or None
+        Sampled every ``dt`` and zero-order held.  ``None`` means ``u = 0``.
+    x0 : array_like, shape (6,)
+        Initial state, paper order [m, m/s, rad, rad/s, rad, rad/s].
+    params : DIPCParams, optional
+        The plant (default: Table 1).  A dipc controller keeps its own design model.
+    t_final : float
+        Horizon [s], a whole number of ``dt`` (default 10).
+    dt : float
+        Control period [s] (default 0.001).
+    substeps : int
+        RK4 steps per control period (default 1).
+    disturbance : None, callable ``d(t)`` or array of ``round(t_final/dt)`` samples
+        Additive actuator force [N], sampled at the control instants and held.
+    u_max : float, optional
+        Actuator saturation ``|u_cmd| <= u_max`` [N] before the disturbance is added.
+    track_limit : float, optional
+        The run ``fell`` when ``|x0|`` exceeds it [m].
+    seed : int, optional
+        Recorded in the metadata (the seed that generated ``disturbance``).
+    method : {"auto", "numpy", "compiled"}
+        ``"numpy"``: the readable Python loop.  ``"compiled"``: :mod:`dipc.engine` (dipc
+        controllers only).  ``"auto"``: compiled when the controller is one of dipc's and the
+        engine is importable, else numpy.  Both give the same numbers (tested to 1e-12).
+
+    Returns
+    -------
+    SimResult
+        A fall or divergence is reported in ``status``, not raised.
+
+    Raises
+    ------
+    ValueError
+        On bad arguments (the message names the argument).
+    """
+    params = DIPCParams() if params is None else params
+    if not isinstance(params, DIPCParams):
+        raise ValueError(f"params must be a DIPCParams, got {type(params).__name__}")
+    x = as_state(x0, "x0")
+    n = _check_settings(t_final, dt, substeps, u_max, track_limit)
+    if controller is not None and not callable(controller):
+        raise ValueError(f"controller must be callable (t, x) -> u, got {type(controller).__name__}")
+    if method not in ("auto", "numpy", "compiled"):
+        raise ValueError(f"method must be 'auto', 'numpy' or 'compiled', got {method!r}")
+    t = np.arange(n + 1) * dt
+    d = sample_disturbance(disturbance, t[:-1])
+    name, cparams = controller_info(controller)
+    settings = {"method": "rk4", "dt": dt, "substeps": int(substeps), "t_final": float(n * dt),
+                "u_max": u_max, "track_limit": track_limit}
+
+    use_compiled = False
+    if method != "numpy":
+        from . import engine  # noqa: PLC0415  (imports numba lazily)
+
+        use_compiled = engine.supports(controller)
+        if method == "compiled" and not use_compiled:
+            raise ValueError("method='compiled' needs one of dipc's controllers (or None)")
+    if use_compiled:
+        from . import engine
+
+        xs, us, ucs, code, n_ok = engine.simulate_one(controller, x, params, n, dt, substeps, d, u_max, track_limit)
+        settings["engine"] = "compiled"
+    else:
+        xs, us, ucs, code, n_ok = _simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limit)
+        settings["engine"] = "numpy"
+    status, message = _STATUS_OF_CODE[code]
+    if code == 0:
+        message = f"completed {n} control periods"
+    t_fail = None if code == 0 else float(t[n_ok])
+    last = n_ok + 1
+    return SimResult(
+        t=t[:last], x=xs[:last], u=us[:last], u_cmd=ucs[:last], status=status, message=message,
+        t_fail=t_fail, controller=name, controller_params=cparams, params=params, settings=settings, seed=seed,
+    )
+
+
+_STATUS_OF_CODE = {
+    0: (STATUS_OK, ""),
+    1: (STATUS_FELL, "a pendulum fell beyond pi/2 from upright"),
+    2: (STATUS_FELL, "the cart left the track"),
+    3: (STATUS_DIVERGED, "state became non-finite"),
+}
+
+
+def _code(x, track_limit) -> int:
+    if not np.all(np.isfinite(x)):
+        return 3
+    if abs(x[2]) > FALL_ANGLE or abs(x[4]) > FALL_ANGLE:
+        return 1
+    if track_limit is not None and abs(x[0]) > track_limit:
+        return 2
+    return 0
+
+
+def _simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limit):
+    """Reference Python loop. Returns ``(xs, u, u_cmd, code, k_last)``."""
+    P = params.as_array()
+    xs = np.empty((n + 1, 6))
+    us = np.empty(n + 1)
+    ucs = np.empty(n + 1)
+    xs[0] = x
+    h = dt / substeps
+    k1, k2, k3, k4, tmp = (np.empty(6) for _ in range(5))
+    code = _code(x, track_limit)
+    if code:
+        us[0] = ucs[0] = 0.0
+        return xs, us, ucs, code, 0
+    for k in range(n):
+        tk = k * dt
+        uc = 0.0 if controller is None else float(controller(tk, x.copy()))
+        ua = uc if u_max is None else min(max(uc, -u_max), u_max)
+        ua += d[k]
+        ucs[k] = uc
+        us[k] = ua
+        if not math.isfinite(ua):
+            xs[k + 1] = np.nan
+            us[k + 1] = ua
+            ucs[k + 1] = uc
+            return xs, us, ucs, 3, k + 1
+        for _ in range(substeps):
+            x = _rk4_step(x, ua, P, h, k1, k2, k3, k4, tmp)
+        xs[k + 1] = x
+        code = _code(x, track_limit)
+        if code:
+            us[k + 1] = ua
+            ucs[k + 1] = uc
+            return xs, us, ucs, code, k + 1
+    uc = 0.0 if controller is None else float(controller(n * dt, x.copy()))
+    ua = uc if u_max is None else min(max(uc, -u_max), u_max)
+    ucs[n] = uc
+    us[n] = ua + (d[-1] if n > 0 else 0.0)
+    return xs, us, ucs, 0, n
+
+
+def simulate_reference(
+    controller: Callable[[float, np.ndarray], float] | None,
+    x0,
+    *,
+    params: DIPCParams | None = None,
+    t_final: float = 1.0,
+    dt: float = 1e-3,
+    disturbance=None,
+    u_max: float | None = None,
+    rtol: float = 1e-12,
+    atol: float = 1e-12,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """High-accuracy reference: the same ZOH loop, each period integrated by DOP853.
+
+    Uses :func:`dipc.model.dynamics` (matrix form, ``numpy.linalg.solve``) as the vector field,
+    an implementation independent of the kernels' Cholesky solve.
+
+    Returns
+    -------
+    t : ndarray, shape (n+1,)
+    x : ndarray, shape (n+1, 6)
+    """
+    from .model import dynamics
+
+    params = DIPCParams() if params is None else params
+    x = as_state(x0, "x0")
+    n = _check_settings(t_final, dt, 1, u_max, None)
+    t = np.arange(n + 1) * dt
+    d = sample_disturbance(disturbance, t[:-1])
+    xs = np.empty((n + 1, 6))
+    xs[0] = x
+    for k in range(n):
+        uc = 0.0 if controller is None else float(controller(t[k], x.copy()))
+        ua = (uc if u_max is None else min(max(uc, -u_max), u_max)) + d[k]
+        sol = solve_ivp(lambda _t, y: dynamics(y, ua, params), (t[k], t[k + 1]), x, method="DOP853",
+                        rtol=rtol, atol=atol)
+        if not sol.success:
+            raise RuntimeError(f"solve_ivp failed at t={t[k]}: {sol.message}")
+        x = sol.y[:, -1]
+        xs[k + 1] = x
+    return t, xs
