@@ -1,0 +1,107 @@
+"""Shared CLI machinery: one-line errors with exit code 2, NAME=VALUE parsing, atomic writes."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+from typing import Callable
+
+__all__ = ["CLIError", "Parser", "parse_assignments", "atomic_write", "check_output_path", "finite_float",
+           "positive_float", "positive_int", "progress"]
+
+EXIT_USAGE = 2
+
+
+class CLIError(Exception):
+    """Bad input from the user: printed as one line on stderr, exit code 2."""
+
+
+class Parser(argparse.ArgumentParser):
+    """ArgumentParser whose errors are one line on stderr and exit code 2."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def parse_assignments(items: list[str] | None, option: str) -> dict[str, str]:
+    """``["a=1", "b=2"]`` -> ``{"a": "1", "b": "2"}``; malformed items raise CLIError."""
+    out: dict[str, str] = {}
+    for item in items or []:
+        if "=" not in item:
+            raise CLIError(f"{option} expects NAME=VALUE, got {item!r}")
+        key, value = item.split("=", 1)
+        key = key.strip()
+        if not key:
+            raise CLIError(f"{option} expects NAME=VALUE, got {item!r}")
+        out[key] = value.strip()
+    return out
+
+
+def finite_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return v
+
+
+def positive_float(text: str) -> float:
+    v = finite_float(text)
+    if v <= 0:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return v
+
+
+def positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return v
+
+
+def check_output_path(path: str | os.PathLike, option: str = "--output", suffixes: tuple[str, ...] | None = None) -> Path:
+    """Validate an output file path before any work: known suffix, writable existing directory."""
+    p = Path(path)
+    if suffixes is not None and p.suffix.lower() not in suffixes:
+        raise CLIError(f"{option} must end in {' or '.join(suffixes)}, got {str(p)!r}")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise CLIError(f"{option}: directory {str(parent)!r} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise CLIError(f"{option}: directory {str(parent)!r} is not writable")
+    if p.is_dir():
+        raise CLIError(f"{option}: {str(p)!r} is a directory")
+    return p
+
+
+def atomic_write(path: str | os.PathLike, write: Callable[[object], None], mode: str = "w") -> None:
+    """Write through a temporary file in the same directory, then rename: never a partial file."""
+    p = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent if str(p.parent) else ".")
+    try:
+        with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8", "newline": ""})) as fh:
+            write(fh)
+        os.replace(tmp, p)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def progress(iterable, *, total: int | None = None, desc: str = "", enabled: bool = True):
+    """A tqdm progress bar on stderr (disabled with ``enabled=False``)."""
+    from tqdm import tqdm
+
+    return tqdm(iterable, total=total, desc=desc, disable=not enabled, file=sys.stderr, leave=False,
+                dynamic_ncols=True)
