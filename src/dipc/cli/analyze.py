@@ -1,0 +1,93 @@
+"""``dipc analyze``: linearized closed loop about upright, sliding dynamics, g2 and settling estimates."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from .common import CLIError, check_output_path, parse_assignments
+
+
+def register(sub) -> None:
+    from ..controllers import CONTROLLERS
+
+    p = sub.add_parser(
+        "analyze", help="closed-loop eigenvalues and sliding dynamics of a controller",
+        description="Linearize the closed loop x_dot = F(x, u(x)) about upright (exact Jacobian of the "
+                    "control law in the linear zone of every sat()) and print its eigenvalues, the 2%% "
+                    "settling-time estimate of the slowest mode, the dynamics on the sliding surface "
+                    "(DB-SMC: s_d2 = 0; SMC: s = 0) and where g2(x) changes sign.",
+    )
+    p.add_argument("--controller", choices=sorted(c for c in CONTROLLERS if c != "none"), required=True)
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", default=[], help="controller parameter (repeatable)")
+    p.add_argument("--param", action="append", metavar="NAME=VALUE", default=[],
+                   help="plant parameter (repeatable); the controller keeps the nominal model unless --model-param")
+    p.add_argument("--model-param", action="append", metavar="NAME=VALUE", default=[],
+                   help="parameter of the controller's design model (repeatable)")
+    p.add_argument("--json", metavar="FILE", default=None, help="also write the analysis as JSON")
+    p.set_defaults(handler=run)
+
+
+def _fmt(ev) -> str:
+    return ", ".join(f"{z.real:.4f}{z.imag:+.4f}j" if abs(z.imag) > 1e-12 else f"{z.real:.4f}" for z in ev)
+
+
+def analysis_dict(controller, plant) -> dict:
+    from ..analysis.linear import closed_loop, g2_at, g2_zero_phi1, settling_estimate
+
+    cl = closed_loop(controller, plant)
+    out = {
+        "controller": controller.name,
+        "params": controller.params_dict(),
+        "plant": plant.to_dict(),
+        "gain_du_dx": cl.gain.tolist(),
+        "eigenvalues": [[z.real, z.imag] for z in cl.eigenvalues],
+        "stable": cl.stable,
+        "slowest": [cl.slowest.real, cl.slowest.imag],
+        "settling_estimate_s": settling_estimate(cl.eigenvalues),
+        "sliding_eigenvalues": None if cl.sliding is None else [[z.real, z.imag] for z in cl.sliding],
+        "sliding_stable": None if cl.sliding is None else bool(np.all(cl.sliding.real < 0)),
+        "g2_upright_model": float(g2_at(0.0, 0.0, controller.model)),
+        "g2_sign_change_phi1_at_phi2": {f"{p2:g}": g2_zero_phi1(p2, controller.model) for p2 in (0.0, 0.1, 0.15)},
+    }
+    if getattr(controller, "name", "") == "dbsmc" and controller.Delta == 0:
+        out["note"] = ("Delta = 0: sign(s_d2) has no linearization; eigenvalues are those of the equivalent "
+                       "control without the switching term")
+    return out
+
+
+def run(args) -> int:
+    from ..cli.simulate import _plant_from
+    from ..controllers import make_controller
+    from .common import atomic_write
+
+    if args.json:
+        check_output_path(args.json, "--json", (".json",))
+    plant = _plant_from({}, parse_assignments(args.param, "--param"), "--param")
+    model = _plant_from({}, parse_assignments(args.model_param, "--model-param"), "--model-param")
+    try:
+        controller = make_controller(args.controller, parse_assignments(args.set, "--set"), model)
+    except ValueError as exc:
+        raise CLIError(f"--set: {exc}") from None
+    a = analysis_dict(controller, plant)
+    ev = np.array([complex(*z) for z in a["eigenvalues"]])
+    print(f"controller: {controller.name}  ({controller.description})")
+    print(f"du/dx at upright: {np.array2string(np.array(a['gain_du_dx']), precision=4, separator=', ')}")
+    print(f"closed-loop eigenvalues (linearized about upright): {_fmt(ev)}")
+    print(f"  stable: {a['stable']}; slowest mode {_fmt([complex(*a['slowest'])])} -> 2% settling estimate "
+          f"{a['settling_estimate_s']:.2f} s")
+    if a["sliding_eigenvalues"] is not None:
+        sev = np.array([complex(*z) for z in a["sliding_eigenvalues"]])
+        surface = "s_d2 = 0" if controller.name == "dbsmc" else "s = 0"
+        print(f"dynamics on the sliding surface {surface}: {_fmt(sev)}  (stable: {a['sliding_stable']})")
+    print(f"g2 at upright (controller model): {a['g2_upright_model']:.6f} rad/(s^2 N)")
+    for p2, root in a["g2_sign_change_phi1_at_phi2"].items():
+        where = "never for |phi1| < pi/2" if root is None else f"at phi1 = {root:.4f} rad ({np.degrees(root):.2f} deg)"
+        print(f"  g2 changes sign (phi2 = {p2} rad, at rest): {where}")
+    if "note" in a:
+        print(f"note: {a['note']}")
+    if args.json:
+        text = json.dumps(a, indent=2, allow_nan=False, default=str) + "\n"
+        atomic_write(args.json, lambda fh: fh.write(text))
+    return 0
