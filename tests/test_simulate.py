@@ -50,7 +50,7 @@ def test_energy_work_balance_constant_force(params):
     """Constant force u: E(T) - E(0) = u (x0(T) - x0(0)) (the integral of u x0_dot)."""
     u = 4.0
     E0 = dipc.energy(TUMBLING, params)
-    x = _integrate(TUMBLING, u, params.as_array(), 1e-3, 10_000, "compiled")
+    x = _integrate(TUMBLING, u, params.as_array(), 1e-3, 10_000, "numpy")
     work = u * (x[0] - TUMBLING[0])
     assert abs(work) > 1.0
     assert abs((dipc.energy(x, params) - E0) - work) <= 1e-7 * (abs(E0) + abs(work))
@@ -71,7 +71,7 @@ def test_rk4_order_plant(params):
                     rtol=1e-13, atol=1e-13)
     ref = sol.y[:, -1]
     hs = np.array([0.01, 0.005, 0.0025, 0.00125])
-    errs = [np.max(np.abs(_integrate(HANGING, 0.0, params.as_array(), h, int(round(T / h)), "compiled") - ref))
+    errs = [np.max(np.abs(_integrate(HANGING, 0.0, params.as_array(), h, int(round(T / h)), "numpy") - ref))
             for h in hs]
     assert abs(_order(hs, errs) - 4.0) <= 0.3, errs
 
