@@ -38,7 +38,13 @@ def build_parser() -> Parser:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args, extra = parser.parse_known_args(argv)
+    except SystemExit as exc:  # argparse: --help/--version (0) or a usage error (2, one line printed)
+        return int(exc.code or 0) if not isinstance(exc.code, str) else EXIT_USAGE
+    if extra:
+        print(f"dipc {args.command}: error: unrecognized arguments: {' '.join(extra)}", file=sys.stderr)
+        return EXIT_USAGE
     try:
         return int(args.handler(args) or 0)
     except CLIError as exc:
