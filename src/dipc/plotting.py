@@ -38,6 +38,7 @@ def plot_run(results: Sequence, *, labels: Sequence[str] | None = None, panels=_
     axes[0, 0].legend(loc="best", fontsize=8)
     if title:
         fig.suptitle(title)
+    fig.align_ylabels(axes[:, 0])
     fig.tight_layout()
     return fig
 
