@@ -1,23 +1,139 @@
 """Compiled simulation engine (numba): the same kernels as the numpy path, without Python overhead.
 
-All physics and control laws come from :mod:`dipc.kernels` (``register_jitable``), so this module
-only holds compiled drivers: the RK4 step, the zero-order-hold loop and the failure checks, which
-mirror :func:`dipc.simulate._simulate_numpy` line for line.
+All physics and control laws come from :mod:`dipc.kernels` (``register_jitable``): this module
+holds only compiled *drivers* -- the RK4 step, the zero-order-hold loop, the failure checks
+(mirroring :func:`dipc.simulate._simulate_numpy` line for line), in-kernel disturbances, the
+on-the-fly metrics of ``docs/metrics.md`` and the parallel batch loop used by
+:mod:`dipc.batch`.  Nothing here re-states an equation of the model or of a control law.
+
+Compile cache
+-------------
+Every function is ``numba.njit(cache=True)``.  numba validates a cache entry only against the
+file that *defines* the function (``engine.py``), but these functions inline
+:mod:`dipc.kernels`, so an edit to ``kernels.py`` alone would silently reuse stale machine code.
+The cache therefore lives in a directory keyed by a SHA-256 of ``kernels.py`` + ``engine.py`` +
+the numba version (:data:`SOURCE_KEY`, :data:`CACHE_DIR`): changing either file selects a fresh,
+empty directory.  Base directory, in order: ``$DIPC_CACHE_DIR``; ``$NUMBA_CACHE_DIR/dipc``; the
+package's ``__pycache__`` when writable; ``$XDG_CACHE_HOME/dipc`` (``~/.cache/dipc``).  Key
+directories of other sources unused for a day are pruned when a new key is first used.
+
+Disturbance inside the kernel
+-----------------------------
+A per-run vector of :data:`DIST_FIELDS` gives ``d(t_k)`` as the sum of the profiles of
+:mod:`dipc.disturbances` (same formulas: ``sinusoid``, ``bias``, ``pulse``) plus white Gaussian
+noise ``noise_std * z_k``.  ``z_k`` is counter-based, so it depends only on the run's 64-bit
+seed and on ``k`` (never on threads or on the order of runs): with ``r_j`` the ``j``-th output
+(0-based) of SplitMix64 seeded with ``seed`` (``r_j = mix64(seed + (j + 1) * 0x9E3779B97F4A7C15)``),
+``u1 = ((r_2k >> 11) + 0.5) / 2**53``, ``u2 = (r_{2k+1} >> 11) / 2**53`` and
+``z_k = sqrt(-2 ln u1) cos(2 pi u2)`` (Box-Muller).
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
+import shutil
+import time
+import warnings
+from pathlib import Path
 
 import numba
 import numpy as np
+from numba import prange
 
 from . import kernels
 from .controllers.base import ControllerBase, NoControl
 
-__all__ = ["supports", "simulate_one", "rk4_step", "controller_spec"]
+__all__ = ["supports", "simulate_one", "rk4_step", "controller_spec", "cache_info", "SOURCE_KEY", "CACHE_DIR",
+           "DIST_FIELDS", "DIST_LEN", "SUMMARY_FIELDS", "SIGNAL_METRICS", "FORCE_METRICS", "metric_names",
+           "disturbance_series", "splitmix64", "run_batch", "law_cost"]
 
 _FALL = math.pi / 2
+_HERE = Path(__file__).resolve().parent
+#: Sources whose code is compiled into this module's functions (the cache key covers them).
+CACHED_SOURCES = ("kernels.py", "engine.py")
+
+
+# ------------------------------------------------------------------------------------------
+# compile cache keyed by the sources
+# ------------------------------------------------------------------------------------------
+
+
+def source_key(directory: Path | str = _HERE) -> str:
+    """16 hex digits of SHA-256 over :data:`CACHED_SOURCES` in ``directory`` and numba's version."""
+    h = hashlib.sha256()
+    for name in CACHED_SOURCES:
+        h.update(name.encode())
+        h.update(Path(directory, name).read_bytes())
+    h.update(numba.__version__.encode())
+    return h.hexdigest()[:16]
+
+
+def _cache_base() -> Path:
+    env = os.environ.get("DIPC_CACHE_DIR")
+    if env:
+        return Path(env)
+    if numba.config.CACHE_DIR:
+        return Path(numba.config.CACHE_DIR) / "dipc"
+    pyc = _HERE / "__pycache__"
+    try:
+        pyc.mkdir(exist_ok=True)
+        if os.access(pyc, os.W_OK):
+            return pyc
+    except OSError:
+        pass
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "dipc"
+
+
+def _prepare_cache_dir(base: Path, key: str) -> Path:
+    path = base / f"numba-{key}"
+    if not path.is_dir():
+        try:
+            now = time.time()
+            for old in base.glob("numba-*"):
+                if old != path and old.is_dir() and now - old.stat().st_mtime > 86400:
+                    shutil.rmtree(old, ignore_errors=True)
+            path.mkdir(parents=True, exist_ok=True)
+        except OSError:
+            pass
+    return path
+
+
+SOURCE_KEY = source_key()
+CACHE_DIR = _prepare_cache_dir(_cache_base(), SOURCE_KEY)
+_COMPILED = {}
+
+
+def _jit(parallel: bool = False, **kw):
+    """``numba.njit(cache=True)`` with the cache in :data:`CACHE_DIR` (numba reads
+    ``config.CACHE_DIR`` when the decorator builds the cache locator, so it is set only then)."""
+
+    def deco(fn):
+        old = numba.config.CACHE_DIR
+        numba.config.CACHE_DIR = str(CACHE_DIR)
+        try:
+            disp = numba.njit(cache=True, parallel=parallel, fastmath=False, error_model="numpy", **kw)(fn)
+        finally:
+            numba.config.CACHE_DIR = old
+        _COMPILED[fn.__name__] = disp
+        return disp
+
+    return deco
+
+
+def cache_info() -> dict:
+    """Where each compiled function caches: ``{"key", "dir", "functions": {name: path}}``."""
+    funcs = {}
+    for name, disp in _COMPILED.items():
+        cache = getattr(disp, "_cache", None)
+        funcs[name] = getattr(cache, "_cache_path", None)
+    return {"key": SOURCE_KEY, "dir": str(CACHE_DIR), "functions": funcs}
+
+
+# ------------------------------------------------------------------------------------------
+# controllers
+# ------------------------------------------------------------------------------------------
 
 
 def supports(controller) -> bool:
@@ -32,25 +148,51 @@ def controller_spec(controller) -> tuple[int, np.ndarray]:
     return controller.kind, np.ascontiguousarray(controller.packed(), dtype=np.float64)
 
 
-@numba.njit(cache=True, fastmath=False)
+# ------------------------------------------------------------------------------------------
+# integrator and checks
+# ------------------------------------------------------------------------------------------
+
+
+@_jit(inline="always")
+def _rk4(x, u, P, h):
+    """One RK4 step of ``x_dot = F(x, u)`` on a 6-tuple state (kept in registers).
+
+    The same operations in the same order as ``dipc.simulate._rk4_step`` (bitwise equal).
+    """
+    hh = 0.5 * h
+    k1 = kernels.derivative(x, u, P)
+    t = (x[0] + hh * k1[0], x[1] + hh * k1[1], x[2] + hh * k1[2], x[3] + hh * k1[3], x[4] + hh * k1[4],
+         x[5] + hh * k1[5])
+    k2 = kernels.derivative(t, u, P)
+    t = (x[0] + hh * k2[0], x[1] + hh * k2[1], x[2] + hh * k2[2], x[3] + hh * k2[3], x[4] + hh * k2[4],
+         x[5] + hh * k2[5])
+    k3 = kernels.derivative(t, u, P)
+    t = (x[0] + h * k3[0], x[1] + h * k3[1], x[2] + h * k3[2], x[3] + h * k3[3], x[4] + h * k3[4],
+         x[5] + h * k3[5])
+    k4 = kernels.derivative(t, u, P)
+    h6 = h / 6.0
+    return (x[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+            x[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+            x[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
+            x[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
+            x[4] + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]),
+            x[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]))
+
+
+@_jit()
 def rk4_step(x, u, P, h, k1, k2, k3, k4, tmp, out):
-    kernels.state_derivative(x, u, P, k1)
+    """Array interface of one RK4 step: writes ``x(t + h)`` into ``out`` (and returns it).
+
+    ``k1 .. k4, tmp`` are accepted for compatibility and left untouched.
+    """
+    r = _rk4((x[0], x[1], x[2], x[3], x[4], x[5]), u, P, h)
     for i in range(6):
-        tmp[i] = x[i] + 0.5 * h * k1[i]
-    kernels.state_derivative(tmp, u, P, k2)
-    for i in range(6):
-        tmp[i] = x[i] + 0.5 * h * k2[i]
-    kernels.state_derivative(tmp, u, P, k3)
-    for i in range(6):
-        tmp[i] = x[i] + h * k3[i]
-    kernels.state_derivative(tmp, u, P, k4)
-    for i in range(6):
-        out[i] = x[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        out[i] = r[i]
     return out
 
 
-@numba.njit(cache=True)
-def failure_code(x, track_limit):
+@_jit(inline="always")
+def _failure(x, track_limit):
     for i in range(6):
         if not math.isfinite(x[i]):
             return 3
@@ -61,7 +203,13 @@ def failure_code(x, track_limit):
     return 0
 
 
-@numba.njit(cache=True)
+@_jit()
+def failure_code(x, track_limit):
+    """0 ok, 1 a pendulum beyond pi/2, 2 cart beyond ``track_limit`` (<= 0: none), 3 non-finite."""
+    return _failure((x[0], x[1], x[2], x[3], x[4], x[5]), track_limit)
+
+
+@_jit(inline="always")
 def _saturate(u, u_max):
     if u_max > 0.0:
         if u > u_max:
@@ -71,50 +219,282 @@ def _saturate(u, u_max):
     return u
 
 
-@numba.njit(cache=True)
-def _run_one(kind, cp, x0, P, n, dt, substeps, d, u_max, track_limit, xs, us, ucs):
-    """ZOH loop; fills xs (n+1, 6), us, ucs (n+1); returns (code, k_last)."""
-    h = dt / substeps
-    k1 = np.empty(6)
-    k2 = np.empty(6)
-    k3 = np.empty(6)
-    k4 = np.empty(6)
-    tmp = np.empty(6)
-    x = x0.copy()
-    xn = np.empty(6)
-    for i in range(6):
-        xs[0, i] = x[i]
-    code = failure_code(x, track_limit)
-    if code != 0:
-        us[0] = 0.0
-        ucs[0] = 0.0
-        return code, 0
+# ------------------------------------------------------------------------------------------
+# disturbance
+# ------------------------------------------------------------------------------------------
+
+#: Layout of the in-kernel disturbance vector (see the module docstring).
+DIST_FIELDS = ("sin_amp", "sin_freq", "sin_phase", "bias", "bias_t_on", "pulse_height", "pulse_t_on",
+               "pulse_width", "noise_std")
+DIST_LEN = len(DIST_FIELDS)
+
+_GAMMA = np.uint64(0x9E3779B97F4A7C15)
+_MIX1 = np.uint64(0xBF58476D1CE4E5B9)
+_MIX2 = np.uint64(0x94D049BB133111EB)
+_TWO53 = 1.0 / 9007199254740992.0
+
+
+@_jit(inline="always")
+def splitmix64(seed, j):
+    """The ``j``-th (0-based) output of SplitMix64 seeded with ``seed`` (uint64)."""
+    z = np.uint64(seed) + (np.uint64(j) + np.uint64(1)) * _GAMMA
+    z = (z ^ (z >> np.uint64(30))) * _MIX1
+    z = (z ^ (z >> np.uint64(27))) * _MIX2
+    return z ^ (z >> np.uint64(31))
+
+
+@_jit(inline="always")
+def _normal(seed, k):
+    r1 = splitmix64(seed, 2 * k)
+    r2 = splitmix64(seed, 2 * k + 1)
+    u1 = (float(r1 >> np.uint64(11)) + 0.5) * _TWO53
+    u2 = float(r2 >> np.uint64(11)) * _TWO53
+    return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+
+
+@_jit(inline="always")
+def _disturbance(dp, seed, k, dt):
+    """``d(t_k)`` of the disturbance vector ``dp`` (length 0: none)."""
+    if dp.shape[0] == 0:
+        return 0.0
+    t = k * dt
+    d = 0.0
+    if dp[0] != 0.0:  # dipc.disturbances.sinusoid
+        d += dp[0] * math.sin(2.0 * math.pi * dp[1] * t + dp[2])
+    if dp[3] != 0.0 and t >= dp[4] - 1e-12:  # dipc.disturbances.bias
+        d += dp[3]
+    if dp[5] != 0.0 and t >= dp[6] - 1e-9 and t < dp[6] + dp[7] - 1e-9:  # dipc.disturbances.pulse
+        d += dp[5]
+    if dp[8] != 0.0:
+        d += dp[8] * _normal(seed, k)
+    return d
+
+
+@_jit()
+def _disturbance_series(dp, seed, n, dt, out):
     for k in range(n):
-        uc = kernels.control_law(kind, cp, x)
-        ua = _saturate(uc, u_max) + d[k]
-        ucs[k] = uc
-        us[k] = ua
-        if not math.isfinite(ua):
+        out[k] = _disturbance(dp, seed, k, dt)
+    return out
+
+
+def disturbance_series(dp, seed: int, n: int, dt: float) -> np.ndarray:
+    """The ``n`` samples ``d(t_k)`` that the batch kernel applies for disturbance vector ``dp``
+    and seed ``seed`` (for ``dipc.simulate(..., disturbance=...)``)."""
+    dp = np.ascontiguousarray(dp, dtype=np.float64).reshape(-1)
+    if dp.size != DIST_LEN:
+        raise ValueError(f"disturbance vector must have {DIST_LEN} entries {DIST_FIELDS}, got {dp.size}")
+    return _disturbance_series(dp, np.uint64(seed), int(n), float(dt), np.empty(int(n)))
+
+
+# ------------------------------------------------------------------------------------------
+# the closed loop and its on-the-fly metrics
+# ------------------------------------------------------------------------------------------
+
+#: Per-signal metrics (``dipc.analysis.metrics.SIGNAL_METRICS``) and force metrics, in order.
+SIGNAL_METRICS = ("nmae", "nrmse", "iae", "ise", "itae", "peak", "overshoot", "undershoot", "settling")
+FORCE_METRICS = ("peak_u", "effort", "chattering")
+_SIGNALS = ("x0", "phi1", "phi2")
+_NSIG = len(SIGNAL_METRICS)
+
+
+def metric_names() -> list[str]:
+    """``metric_signal`` for x0, phi1, phi2, then the force metrics (as ``run_metrics``)."""
+    return [f"{m}_{s}" for s in _SIGNALS for m in SIGNAL_METRICS] + list(FORCE_METRICS)
+
+
+#: Columns of a summary row: status code, k_last, t_end, final state, then :func:`metric_names`.
+SUMMARY_FIELDS = ("code", "k_last", "t_end", "x0", "x0_dot", "phi1", "phi1_dot", "phi2", "phi2_dot",
+                  *metric_names())
+NSUMMARY = len(SUMMARY_FIELDS)
+_M0 = 9  # first metric column
+
+
+@_jit()
+def _run(kind, cp, x0, P, n, dt, substeps, d_row, dp, seed, u_max, track_limit, bands, dec, xs, us, ucs, summ):
+    """The ZOH closed loop of one run (semantics of ``dipc.simulate._simulate_numpy``).
+
+    ``d_row``: explicit disturbance samples (length n, or 0 for none), added to the in-kernel
+    disturbance ``dp``.  Records every ``dec``-th sample into ``xs`` (rows, 6) / ``us`` / ``ucs``
+    where they have rows; fills ``summ`` (length :data:`NSUMMARY`, or 0 to skip the metrics).
+    Returns ``(code, k_last)``.
+    """
+    h = dt / substeps
+    x = (x0[0], x0[1], x0[2], x0[3], x0[4], x0[5])
+    rec_x = xs.shape[0] > 0
+    rec_u = us.shape[0] > 0
+    rec_uc = ucs.shape[0] > 0
+    do_sum = summ.shape[0] > 0
+    has_d = d_row.shape[0] > 0
+    # metric accumulators (signals x0, phi1, phi2 = state 0, 2, 4)
+    s_abs = np.zeros(3)
+    s_sq = np.zeros(3)
+    s_iae = np.zeros(3)
+    s_ise = np.zeros(3)
+    s_itae = np.zeros(3)
+    y_max = np.full(3, -np.inf)
+    y_min = np.full(3, np.inf)
+    y_peak = np.zeros(3)
+    sigma = np.zeros(3)
+    y_first = np.zeros(3)
+    over = np.zeros(3)
+    under = np.zeros(3)
+    last_out = np.full(3, -1)
+    y_prev = np.zeros(3)
+    u_peak = 0.0
+    u_eff = 0.0
+    u_tv = 0.0
+    u_prev = 0.0
+
+    code = 0
+    k_last = n
+    uc = 0.0
+    ua = 0.0
+    for k in range(n + 1):
+        # ---- sample k: record and measure the state x_k
+        if rec_x and k % dec == 0:
+            r = k // dec
             for i in range(6):
-                xs[k + 1, i] = np.nan
-            us[k + 1] = ua
-            ucs[k + 1] = uc
-            return 3, k + 1
-        for _ in range(substeps):
-            rk4_step(x, ua, P, h, k1, k2, k3, k4, tmp, xn)
-            for i in range(6):
-                x[i] = xn[i]
-        for i in range(6):
-            xs[k + 1, i] = x[i]
-        code = failure_code(x, track_limit)
+                xs[r, i] = x[i]
+        if do_sum:
+            tk = k * dt
+            if k > 0:
+                w = tk - (k - 1) * dt
+                tp = (k - 1) * dt
+                for j in range(3):
+                    a = abs(y_prev[j])
+                    s_iae[j] += a * w
+                    s_ise[j] += y_prev[j] * y_prev[j] * w
+                    s_itae[j] += tp * a * w
+            for j in range(3):
+                y = x[2 * j]
+                a = abs(y)
+                s_abs[j] += a
+                s_sq[j] += y * y
+                if y > y_max[j] or y != y:
+                    y_max[j] = y
+                if y < y_min[j] or y != y:
+                    y_min[j] = y
+                if a > y_peak[j] or a != a:
+                    y_peak[j] = a
+                if k == 0:
+                    y_first[j] = y
+                if sigma[j] == 0.0 and y != 0.0:
+                    sigma[j] = kernels.sign(y)
+                v = -sigma[j] * y
+                if v > over[j]:
+                    over[j] = v
+                v = sigma[j] * y
+                if v > under[j]:
+                    under[j] = v
+                if a > bands[j]:
+                    last_out[j] = k
+                y_prev[j] = y
+        # ---- failure check of x_k (x_0 included)
+        code = _failure(x, track_limit)
         if code != 0:
-            us[k + 1] = ua
-            ucs[k + 1] = uc
-            return code, k + 1
-    uc = kernels.control_law(kind, cp, x)
-    ucs[n] = uc
-    us[n] = _saturate(uc, u_max) + (d[n - 1] if n > 0 else 0.0)
-    return 0, n
+            k_last = k
+            if k == 0:
+                uc = 0.0
+                ua = 0.0
+            break
+        if k == n:
+            break
+        # ---- control over [t_k, t_k+1)
+        uc = kernels.control_law(kind, cp, x)
+        ua = _saturate(uc, u_max)
+        if has_d:
+            ua += d_row[k]
+        ua += _disturbance(dp, seed, k, dt)
+        if rec_u and k % dec == 0:
+            us[k // dec] = ua
+        if rec_uc and k % dec == 0:
+            ucs[k // dec] = uc
+        if do_sum:
+            if k > 0:
+                u_tv += abs(ua - u_prev)
+            a = abs(ua)
+            if a > u_peak or a != a:
+                u_peak = a
+            u_eff += ua * ua * ((k + 1) * dt - k * dt)
+            u_prev = ua
+        if not math.isfinite(ua):
+            x = (np.nan, np.nan, np.nan, np.nan, np.nan, np.nan)
+            continue  # recorded and measured as sample k+1, then fails (code 3)
+        for _ in range(substeps):
+            x = _rk4(x, ua, P, h)
+
+    # ---- the entry at k_last: the held force on failure, the final command otherwise
+    if code == 0:
+        uc = kernels.control_law(kind, cp, x)
+        ua = _saturate(uc, u_max)
+        if n > 0:
+            if has_d:
+                ua += d_row[n - 1]
+            ua += _disturbance(dp, seed, n - 1, dt)
+    if k_last % dec == 0:
+        if rec_u:
+            us[k_last // dec] = ua
+        if rec_uc:
+            ucs[k_last // dec] = uc
+    first_unset = k_last // dec + 1
+    if rec_x:
+        for r in range(first_unset, xs.shape[0]):
+            for i in range(6):
+                xs[r, i] = np.nan
+    if rec_u:
+        for r in range(first_unset, us.shape[0]):
+            us[r] = np.nan
+    if rec_uc:
+        for r in range(first_unset, ucs.shape[0]):
+            ucs[r] = np.nan
+
+    if do_sum:
+        K = k_last
+        summ[0] = code
+        summ[1] = K
+        summ[2] = K * dt
+        for i in range(6):
+            summ[3 + i] = x[i]
+        for j in range(3):
+            o = _M0 + j * 9
+            span = y_max[j] - y_min[j]
+            mean_abs = s_abs[j] / (K + 1)
+            rms = math.sqrt(s_sq[j] / (K + 1))
+            if span > 0.0:
+                summ[o] = mean_abs / span
+                summ[o + 1] = rms / span
+            elif y_max[j] == 0.0 and y_min[j] == 0.0:
+                summ[o] = 0.0
+                summ[o + 1] = 0.0
+            else:
+                summ[o] = np.nan
+                summ[o + 1] = np.nan
+            summ[o + 2] = s_iae[j]
+            summ[o + 3] = s_ise[j]
+            summ[o + 4] = s_itae[j]
+            summ[o + 5] = y_peak[j]
+            summ[o + 6] = over[j] if sigma[j] != 0.0 else 0.0
+            summ[o + 7] = max(0.0, under[j] - sigma[j] * y_first[j]) if sigma[j] != 0.0 else 0.0
+            if last_out[j] < 0:
+                summ[o + 8] = 0.0
+            elif last_out[j] == K:
+                summ[o + 8] = np.nan
+            else:
+                summ[o + 8] = (last_out[j] + 1) * dt
+        o = _M0 + 27
+        if K == 0:
+            summ[o] = 0.0
+            summ[o + 1] = 0.0
+            summ[o + 2] = 0.0
+        else:
+            summ[o] = u_peak
+            summ[o + 1] = u_eff
+            summ[o + 2] = u_tv / (K * dt)
+    return code, k_last
+
+
+_EMPTY1 = np.empty(0)
+_EMPTY2 = np.empty((0, 6))
 
 
 def simulate_one(controller, x0, params, n, dt, substeps, d, u_max, track_limit):
@@ -123,10 +503,87 @@ def simulate_one(controller, x0, params, n, dt, substeps, d, u_max, track_limit)
     xs = np.empty((n + 1, 6))
     us = np.empty(n + 1)
     ucs = np.empty(n + 1)
-    code, k_last = _run_one(
+    code, k_last = _run(
         kind, cp, np.ascontiguousarray(x0, dtype=np.float64), params.as_array(), int(n), float(dt),
-        int(substeps), np.ascontiguousarray(d, dtype=np.float64),
+        int(substeps), np.ascontiguousarray(d, dtype=np.float64), _EMPTY1, np.uint64(0),
         -1.0 if u_max is None else float(u_max), -1.0 if track_limit is None else float(track_limit),
-        xs, us, ucs,
+        np.zeros(3), 1, xs, us, ucs, _EMPTY1,
     )
     return xs, us, ucs, int(code), int(k_last)
+
+
+@_jit(parallel=True)
+def _batch(count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, dec,
+           xs, us, summ):
+    """Runs ``0 .. count-1`` in parallel; every per-run input has ``count`` rows or 1 (shared)."""
+    for ii in prange(count):
+        i = np.int64(ii)
+        z = np.int64(0)
+        ik = i if kinds.shape[0] > 1 else z
+        ic = i if cps.shape[0] > 1 else z
+        ix = i if x0s.shape[0] > 1 else z
+        ip = i if Ps.shape[0] > 1 else z
+        idd = i if ds.shape[0] > 1 else z
+        idp = i if dps.shape[0] > 1 else z
+        ise = i if seeds.shape[0] > 1 else z
+        ium = i if u_maxs.shape[0] > 1 else z
+        itl = i if track_limits.shape[0] > 1 else z
+        ixs = i if xs.shape[0] > 1 else z
+        ius = i if us.shape[0] > 1 else z
+        _run(kinds[ik], cps[ic], x0s[ix], Ps[ip], n, dt, substeps, ds[idd], dps[idp], seeds[ise],
+             u_maxs[ium], track_limits[itl], bands, dec, xs[ixs], us[ius], np.empty(0), summ[i])
+    return count
+
+
+def run_batch(count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, dec,
+              xs, us, summ, chunksize: int = 4):
+    """Low-level parallel batch (validated, C-contiguous inputs; see :func:`dipc.batch.simulate_batch`).
+
+    ``chunksize``: runs handed to a thread at a time (dynamic scheduling balances runs that fail
+    early against runs that go to the end).
+    """
+    old = numba.get_parallel_chunksize()
+    numba.set_parallel_chunksize(int(chunksize))
+    try:
+        return _batch(count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, dec,
+                      xs, us, summ)
+    finally:
+        numba.set_parallel_chunksize(old)
+
+
+# ------------------------------------------------------------------------------------------
+# controller cost
+# ------------------------------------------------------------------------------------------
+
+
+@_jit()
+def _law_loop(kind, cp, states, reps):
+    acc = 0.0
+    m = states.shape[0]
+    for r in range(reps):
+        s = states[r % m]
+        acc += kernels.control_law(kind, cp, (s[0], s[1], s[2], s[3], s[4], s[5]))
+    return acc
+
+
+def law_cost(controller, states, reps: int = 1_000_000) -> float:
+    """Median-free single measurement: seconds per compiled evaluation of ``controller``'s law
+    over ``reps`` calls cycling through ``states`` (shape (m, 6))."""
+    kind, cp = controller_spec(controller)
+    states = np.ascontiguousarray(states, dtype=np.float64)
+    _law_loop(kind, cp, states, 10)
+    t0 = time.perf_counter()
+    _law_loop(kind, cp, states, int(reps))
+    return (time.perf_counter() - t0) / int(reps)
+
+
+def _check_cache_locations() -> None:
+    for name, path in cache_info()["functions"].items():
+        if path is not None and not str(path).startswith(str(CACHE_DIR)):
+            warnings.warn(f"dipc.engine: numba caches {name} in {path}, not in {CACHE_DIR}; a change to "
+                          "kernels.py may not invalidate it (run with DIPC_CACHE_DIR set to a writable directory)",
+                          RuntimeWarning, stacklevel=2)
+            return
+
+
+_check_cache_locations()

@@ -129,15 +129,17 @@ def affine_terms(x, P):
 
 
 @register_jitable
+def derivative(x, u, P):
+    """``x_dot = F(x, u)`` (eq. 9, paper order) as a 6-tuple (the compiled engine keeps the
+    state in registers with it; ``x`` may be a tuple)."""
+    f0, f1, f2, g0, g1, g2 = affine_terms(x, P)
+    return x[1], f0 + g0 * u, x[3], f1 + g1 * u, x[5], f2 + g2 * u
+
+
+@register_jitable
 def state_derivative(x, u, P, out):
     """Write ``x_dot = F(x, u)`` (eq. 9, paper order) into ``out`` (length 6) and return it."""
-    f0, f1, f2, g0, g1, g2 = affine_terms(x, P)
-    out[0] = x[1]
-    out[1] = f0 + g0 * u
-    out[2] = x[3]
-    out[3] = f1 + g1 * u
-    out[4] = x[5]
-    out[5] = f2 + g2 * u
+    out[0], out[1], out[2], out[3], out[4], out[5] = derivative(x, u, P)
     return out
 
 
