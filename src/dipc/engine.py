@@ -560,15 +560,19 @@ def run_batch(count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_max
 def _law_loop(kind, cp, states, reps):
     acc = 0.0
     m = states.shape[0]
-    for r in range(reps):
-        s = states[r % m]
-        acc += kernels.control_law(kind, cp, (s[0], s[1], s[2], s[3], s[4], s[5]))
+    j = 0
+    for _ in range(reps):
+        acc += kernels.control_law(kind, cp, (states[j, 0], states[j, 1], states[j, 2], states[j, 3],
+                                              states[j, 4], states[j, 5]))
+        j += 1
+        if j == m:
+            j = 0
     return acc
 
 
 def law_cost(controller, states, reps: int = 1_000_000) -> float:
-    """Median-free single measurement: seconds per compiled evaluation of ``controller``'s law
-    over ``reps`` calls cycling through ``states`` (shape (m, 6))."""
+    """Seconds per compiled evaluation of ``controller``'s law (one timed loop of ``reps`` calls
+    cycling through ``states``, shape (m, 6); includes ~1 ns of loop overhead)."""
     kind, cp = controller_spec(controller)
     states = np.ascontiguousarray(states, dtype=np.float64)
     _law_loop(kind, cp, states, 10)
