@@ -1,0 +1,184 @@
+"""Batch engine: equal to the single path, summaries equal to dipc.analysis.metrics, seeds, errors."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import dipc
+from dipc import engine
+from dipc.analysis.metrics import run_metrics
+from dipc.batch import KernelDisturbance, derive_seeds, simulate_batch, stack_controllers
+
+PAPER_X0 = np.array([0.0, 0.0, np.pi / 12, 0.0, 0.1, 0.0])
+
+
+def _x0s(n=5):
+    x0s = np.zeros((n, 6))
+    x0s[:, 2] = np.linspace(0.05, 0.7, n)  # the last ones fall
+    x0s[:, 4] = 0.1
+    return x0s
+
+
+def _close(a, b, tol=1e-9):
+    if a is None or b is None:
+        return a is None and b is None
+    if math.isnan(a) or math.isnan(b):
+        return math.isnan(a) and math.isnan(b)
+    return abs(a - b) <= tol * max(1.0, abs(a))
+
+
+CONTROLLERS = {"none": None, "lqr": dipc.LQR(), "dbsmc": dipc.DBSMC(), "dbsmc-Delta0": dipc.DBSMC(Delta=0.0),
+               "smc": dipc.SMC()}
+
+
+@pytest.mark.parametrize("name", list(CONTROLLERS))
+def test_batch_equals_single_path_and_numpy_metrics(name):
+    c = CONTROLLERS[name]
+    x0s = _x0s()
+    rng = np.random.default_rng(11)
+    d = rng.normal(0.0, 2.0, (len(x0s), 1500))
+    kw = dict(t_final=1.5, dt=1e-3, u_max=20.0, track_limit=2.0)
+    res = simulate_batch(c, x0s, disturbance=d, summaries_only=False, **kw)
+    assert len(res) == len(x0s)
+    for i in range(len(x0s)):
+        single = dipc.simulate(c, x0s[i], disturbance=d[i], method="numpy", **kw)
+        k = int(res.k_last[i])
+        assert res.status_names[i] == single.status
+        assert (single.t_fail is None and np.isnan(res.t_fail[i])) or single.t_fail == res.t_fail[i]
+        assert len(single.t) == k + 1
+        assert np.max(np.abs(res.x[i, :k + 1] - single.x)) <= 1e-12
+        assert np.max(np.abs(res.u[i, :k + 1] - single.u)) <= 1e-12
+        assert np.all(np.isnan(res.x[i, k + 1:]))
+        np.testing.assert_allclose(res.x_final[i], single.x[-1], rtol=0, atol=1e-12)
+        ref = run_metrics(single)
+        got = res.summary(i)
+        for key, v in ref.items():
+            assert _close(v, got[key]), (key, v, got[key])
+    assert set(res.status_names) <= {"ok", "fell"}
+
+
+def test_summaries_match_direct_numpy_computation():
+    """Independent of dipc.analysis: the docs/metrics.md formulas on the full arrays."""
+    r = dipc.simulate(dipc.DBSMC(), PAPER_X0, t_final=3.0, method="compiled")
+    b = simulate_batch(dipc.DBSMC(), PAPER_X0, t_final=3.0)
+    dt, t, u = 1e-3, r.t, r.u[:-1]
+    N = len(t) - 1
+    for j, s in enumerate(("x0", "phi1", "phi2")):
+        y = r.x[:, 2 * j]
+        span = y.max() - y.min()
+        assert _close(np.mean(np.abs(y)) / span, b.metrics[f"nmae_{s}"][0])
+        assert _close(np.sqrt(np.mean(y * y)) / span, b.metrics[f"nrmse_{s}"][0])
+        assert _close(np.sum(np.abs(y[:-1])) * dt, b.metrics[f"iae_{s}"][0])
+        assert _close(np.sum(y[:-1] ** 2) * dt, b.metrics[f"ise_{s}"][0])
+        assert _close(np.sum(t[:-1] * np.abs(y[:-1])) * dt, b.metrics[f"itae_{s}"][0])
+        assert _close(np.max(np.abs(y)), b.metrics[f"peak_{s}"][0])
+        nz = y[np.flatnonzero(y)[0]]
+        sigma = np.sign(nz)
+        assert _close(max(0.0, np.max(-sigma * y)), b.metrics[f"overshoot_{s}"][0])
+        out = np.flatnonzero(np.abs(y) > 0.01)
+        settle = 0.0 if out.size == 0 else (math.nan if out[-1] == N else t[out[-1] + 1])
+        assert _close(settle, b.metrics[f"settling_{s}"][0])
+    assert _close(np.max(np.abs(u)), b.metrics["peak_u"][0])
+    assert _close(np.sum(u * u) * dt, b.metrics["effort"][0])
+    assert _close(np.sum(np.abs(np.diff(u))) / (N * dt), b.metrics["chattering"][0])
+
+
+def test_metric_names_match_analysis():
+    from dipc.analysis.metrics import metric_names
+
+    assert engine.metric_names() == metric_names()
+
+
+def test_per_run_params_gains_and_mixed_kinds():
+    plants = [dipc.DIPCParams(), dipc.DIPCParams().replace(m_c=1.3)]
+    ctrls = [dipc.DBSMC(c2=6.0), dipc.LQR()]
+    res = simulate_batch(ctrls, PAPER_X0, params=plants, t_final=0.5, summaries_only=False)
+    for i in range(2):
+        single = dipc.simulate(ctrls[i], PAPER_X0, params=plants[i], t_final=0.5, method="numpy")
+        assert np.max(np.abs(res.x[i] - single.x)) <= 1e-12
+    kinds, cps = stack_controllers(ctrls)
+    res2 = simulate_batch((kinds, cps), PAPER_X0, params=np.stack([p.as_array() for p in plants]), t_final=0.5,
+                          summaries_only=False)
+    np.testing.assert_array_equal(res.x, res2.x)
+
+
+def test_gain_sweep_with_packed_rows():
+    base = dipc.DBSMC()
+    cps = np.stack([base.replace(C=c).packed() for c in (2.0, 6.0, 10.0)])
+    res = simulate_batch((base.kind, cps), PAPER_X0, t_final=0.5)
+    for i, c in enumerate((2.0, 6.0, 10.0)):
+        single = dipc.simulate(base.replace(C=c), PAPER_X0, t_final=0.5, method="numpy")
+        np.testing.assert_allclose(res.x_final[i], single.x[-1], rtol=0, atol=1e-12)
+
+
+def test_kernel_noise_seeded_and_equal_to_single_path():
+    dist = KernelDisturbance(noise_std=1.5, sin_amp=0.5, sin_freq=2.0)
+    res = simulate_batch(dipc.DBSMC(), PAPER_X0, disturbance=dist, seed=7, n_runs=4, t_final=0.5, summaries_only=False)
+    seeds = derive_seeds(7, 4)
+    np.testing.assert_array_equal(res.seeds, seeds)
+    for i in range(4):
+        d = dist.series(0.5, 1e-3, int(seeds[i]))
+        single = dipc.simulate(dipc.DBSMC(), PAPER_X0, t_final=0.5, disturbance=d, method="numpy")
+        assert np.max(np.abs(res.x[i] - single.x)) <= 1e-12
+    assert not np.array_equal(res.x[0], res.x[1])
+    again = simulate_batch(dipc.DBSMC(), PAPER_X0, disturbance=dist, seed=7, n_runs=4, t_final=0.5, chunk=1)
+    np.testing.assert_array_equal(again.x_final, res.x_final)  # independent of chunking / threads
+
+
+def test_noise_requires_seed():
+    with pytest.raises(ValueError, match="seed"):
+        simulate_batch(None, PAPER_X0, disturbance=KernelDisturbance(noise_std=1.0), t_final=0.1)
+
+
+def test_decimation_and_shared_inputs():
+    res = simulate_batch(dipc.DBSMC(), PAPER_X0, n_runs=3, t_final=1.0, summaries_only=False, decimate=10)
+    single = dipc.simulate(dipc.DBSMC(), PAPER_X0, t_final=1.0, method="compiled")
+    assert res.x.shape == (3, 101, 6) and res.t.shape == (101,)
+    np.testing.assert_array_equal(res.t, single.t[::10])
+    np.testing.assert_array_equal(res.x[2], single.x[::10])
+    assert res.x is not None and simulate_batch(dipc.DBSMC(), PAPER_X0, t_final=0.1).x is None
+
+
+def test_progress_callback():
+    calls = []
+    simulate_batch(dipc.LQR(), _x0s(10), t_final=0.05, chunk=3, progress=lambda d, t: calls.append((d, t)))
+    assert calls == [(3, 10), (6, 10), (9, 10), (10, 10)]
+
+
+def test_initial_failure_and_divergence_codes():
+    x0s = np.array([[0, 0, 2.0, 0, 0, 0.0], PAPER_X0])
+    res = simulate_batch(None, x0s, t_final=0.1)
+    assert res.code[0] == 1 and res.k_last[0] == 0 and res.t_fail[0] == 0.0
+    assert res.metrics["peak_u"][0] == 0.0
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"x0s": np.zeros(5)}, "x0s"),
+    ({"x0s": np.zeros((2, 6)), "params": np.ones((3, 10))}, "disagree"),
+    ({"decimate": 7}, "decimate"),
+    ({"u_max": -1.0}, "u_max"),
+    ({"disturbance": np.zeros(3)}, "disturbance"),
+    ({"t_final": -1.0}, "t_final"),
+    ({"bands": [1.0]}, "bands"),
+    ({"n_runs": 0}, "n_runs"),
+])
+def test_bad_arguments(kwargs, match):
+    args = {"x0s": PAPER_X0, "t_final": 0.1, **kwargs}
+    x0s = args.pop("x0s")
+    with pytest.raises(ValueError, match=match):
+        simulate_batch(dipc.DBSMC(), x0s, **args)
+
+
+def test_foreign_controller_rejected():
+    with pytest.raises(ValueError, match="controllers"):
+        simulate_batch([lambda t, x: 0.0], PAPER_X0, t_final=0.1)
+
+
+def test_kernel_disturbance_validation():
+    with pytest.raises(ValueError, match="noise_std"):
+        KernelDisturbance(noise_std=-1.0)
+    with pytest.raises(ValueError, match="noise"):
+        KernelDisturbance.from_profile("noise")

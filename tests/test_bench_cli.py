@@ -1,0 +1,54 @@
+"""dipc bench at tiny sizes: output structure only (no timing assertions)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from dipc.cli import main
+
+NAMES = ["python-control", "solve_ivp", "numpy", "compiled", "compiled-batch"]
+KEYS = {"method", "median_s_per_trajectory", "ns_per_step", "traj_steps_per_s"}
+
+
+def test_bench_quick_json(tmp_path, capsys):
+    pytest.importorskip("control")
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--quick", "--json", str(out)]) == 0
+    rows = json.loads(out.read_text())
+    assert [r["method"] for r in rows] == NAMES
+    for r in rows:
+        assert set(r) == KEYS
+        assert r["median_s_per_trajectory"] > 0 and r["ns_per_step"] > 0 and r["traj_steps_per_s"] > 0
+        assert abs(r["ns_per_step"] * 1e-9 * 200 - r["median_s_per_trajectory"]) <= 1e-12 * 200
+    text = capsys.readouterr()
+    for name in NAMES + ["dbsmc", "lqr", "smc", "share 1 kHz", "share 10 kHz"]:
+        assert name in text.out
+    assert "[bench]" in text.err  # progress on stderr
+
+
+def test_bench_sizes_and_skip(tmp_path):
+    out = tmp_path / "b.json"
+    assert main(["bench", "--t-final", "0.05", "--n-batch", "8", "--repeats", "1", "--slow-repeats", "1",
+                 "--law-calls", "1000", "--skip", "python-control", "--skip", "numpy", "--no-progress",
+                 "--json", str(out)]) == 0
+    assert [r["method"] for r in json.loads(out.read_text())] == ["solve_ivp", "compiled", "compiled-batch"]
+
+
+@pytest.mark.parametrize("argv", [
+    ["bench", "--json", "x.txt"],
+    ["bench", "--n-batch", "0"],
+    ["bench", "--t-final", "0.0015"],
+    ["bench", "--skip", "nope"],
+])
+def test_bench_bad_input_exit_2(argv, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    try:
+        code = main(argv)
+    except SystemExit as exc:
+        code = exc.code
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len([line for line in err if "error" in line]) == 1
+    assert not (tmp_path / "x.txt").exists()

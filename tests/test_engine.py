@@ -1,0 +1,182 @@
+"""Compiled engine: agreement with the numpy path, RNG, cache keying (no timings here)."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import dipc
+from dipc import engine, kernels
+from dipc.simulate import _rk4_step
+
+PAPER_X0 = np.array([0.0, 0.0, np.pi / 12, 0.0, 0.1, 0.0])
+
+
+def _controllers():
+    return {
+        "none": None,
+        "lqr": dipc.LQR(),
+        "dbsmc-Delta5": dipc.DBSMC(Delta=5.0),
+        "dbsmc-Delta0": dipc.DBSMC(Delta=0.0),
+        "smc": dipc.SMC(),
+    }
+
+
+@pytest.mark.parametrize("name", list(_controllers()))
+@pytest.mark.parametrize("extras", ["plain", "disturbed-saturated"])
+def test_compiled_matches_numpy_1e12(name, extras):
+    controller = _controllers()[name]
+    kw = {"t_final": 2.0, "dt": 1e-3}
+    if extras != "plain":
+        rng = np.random.default_rng(7)
+        kw.update(disturbance=rng.normal(0.0, 3.0, 2000), u_max=12.0, substeps=2, track_limit=3.0)
+    a = dipc.simulate(controller, PAPER_X0, method="numpy", **kw)
+    b = dipc.simulate(controller, PAPER_X0, method="compiled", **kw)
+    assert b.settings["engine"] == "compiled"
+    assert a.status == b.status and a.t_fail == b.t_fail and a.x.shape == b.x.shape
+    for field in ("x", "u", "u_cmd"):
+        assert np.max(np.abs(getattr(a, field) - getattr(b, field))) <= 1e-12, field
+
+
+def test_auto_uses_engine():
+    r = dipc.simulate(dipc.DBSMC(), PAPER_X0, t_final=0.05)
+    assert r.settings["engine"] == "compiled"
+
+
+def test_saturation_active_in_comparison():
+    r = dipc.simulate(dipc.DBSMC(), PAPER_X0, t_final=0.2, u_max=12.0, method="compiled")
+    assert np.max(np.abs(r.u_cmd)) > 12.0 and np.max(np.abs(r.u)) <= 12.0 + 1e-12
+
+
+def test_rk4_step_bitwise_equal_to_numpy_step():
+    P = dipc.DIPCParams().as_array()
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        x = rng.normal(0, 1, 6)
+        u = float(rng.normal(0, 10))
+        bufs = [np.empty(6) for _ in range(5)]
+        ref = _rk4_step(x, u, P, 1e-3, *bufs)
+        out = engine.rk4_step(x, u, P, 1e-3, *[np.empty(6) for _ in range(5)], np.empty(6))
+        np.testing.assert_array_equal(out, ref)
+
+
+def test_derivative_tuple_equals_state_derivative():
+    P = dipc.DIPCParams().as_array()
+    x = np.array([0.1, -0.2, 0.3, 0.4, -0.5, 0.6])
+    out = kernels.state_derivative(x, 2.0, P, np.empty(6))
+    assert tuple(out) == kernels.derivative(x, 2.0, P)
+    assert kernels.derivative(tuple(x), 2.0, P) == kernels.derivative(x, 2.0, P)
+
+
+def test_failure_codes():
+    assert engine.failure_code(np.zeros(6), -1.0) == 0
+    assert engine.failure_code(np.array([0, 0, 2.0, 0, 0, 0.0]), -1.0) == 1
+    assert engine.failure_code(np.array([2.0, 0, 0, 0, 0, 0.0]), 1.0) == 2
+    assert engine.failure_code(np.array([np.nan, 0, 0, 0, 0, 0.0]), -1.0) == 3
+
+
+# ------------------------------------------------------------------ counter-based noise
+
+_M64 = (1 << 64) - 1
+
+
+def _splitmix_ref(seed: int, j: int) -> int:
+    z = (seed + (j + 1) * 0x9E3779B97F4A7C15) & _M64
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _M64
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _M64
+    return z ^ (z >> 31)
+
+
+def test_splitmix64_matches_reference_and_known_value():
+    # first output of SplitMix64 seeded with 0 (the reference C implementation)
+    assert int(engine.splitmix64(np.uint64(0), 0)) == 0xE220A8397B1DCDAF
+    for seed in (0, 1, 12345, 2**63 + 5, 2**64 - 1):
+        for j in (0, 1, 2, 999, 10**9):
+            assert int(engine.splitmix64(np.uint64(seed), j)) == _splitmix_ref(seed, j)
+
+
+def test_noise_series_documented_formula_and_statistics():
+    dp = np.zeros(engine.DIST_LEN)
+    dp[engine.DIST_FIELDS.index("noise_std")] = 2.0
+    d = engine.disturbance_series(dp, 42, 20000, 1e-3)
+    k = range(5)
+    u1 = np.array([((_splitmix_ref(42, 2 * i) >> 11) + 0.5) / 2**53 for i in k])
+    u2 = np.array([(_splitmix_ref(42, 2 * i + 1) >> 11) / 2**53 for i in k])
+    np.testing.assert_allclose(d[:5], 2.0 * np.sqrt(-2 * np.log(u1)) * np.cos(2 * np.pi * u2), rtol=1e-14)
+    assert abs(d.mean()) < 0.05 and abs(d.std() - 2.0) < 0.05
+    np.testing.assert_array_equal(d, engine.disturbance_series(dp, 42, 20000, 1e-3))
+    assert not np.array_equal(d, engine.disturbance_series(dp, 43, 20000, 1e-3))
+
+
+def test_profiles_match_dipc_disturbances():
+    from dipc import disturbances
+    from dipc.batch import KernelDisturbance
+
+    for name, params in (("sinusoid", {}), ("sinusoid", {"amplitude": 3.0, "freq": 0.7, "phase": 0.3}),
+                         ("bias", {"t_on": 0.25}), ("pulse", {"t_on": 0.1, "width": 0.05})):
+        ref = disturbances.make_disturbance(name, 0.5, 1e-3, **params)
+        got = KernelDisturbance.from_profile(name, **params).series(0.5, 1e-3)
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-13)
+
+
+# ------------------------------------------------------------------ compile cache
+
+
+def test_cache_dir_keyed_by_sources():
+    info = engine.cache_info()
+    assert info["key"] == engine.source_key()
+    assert Path(info["dir"]).name == f"numba-{info['key']}"
+    for name, path in info["functions"].items():
+        assert path is not None and str(path).startswith(info["dir"]), name
+
+
+def test_source_key_changes_with_kernels(tmp_path):
+    src = Path(engine.__file__).parent
+    for f in engine.CACHED_SOURCES:
+        shutil.copy2(src / f, tmp_path / f)
+    k0 = engine.source_key(tmp_path)
+    (tmp_path / "kernels.py").write_text((tmp_path / "kernels.py").read_text() + "\n# edited\n")
+    assert engine.source_key(tmp_path) != k0
+
+
+_PROBE = """
+import numpy as np, dipc
+from dipc import engine
+from dipc.simulate import _rk4_step
+P = dipc.DIPCParams().as_array()
+x = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
+a = engine.rk4_step(x, 1.5, P, 1e-2, *[np.empty(6) for _ in range(6)])
+b = _rk4_step(x, 1.5, P, 1e-2, *[np.empty(6) for _ in range(5)])
+print(repr(float(np.max(np.abs(a - b)))), engine.SOURCE_KEY)
+"""
+
+
+@pytest.mark.slow
+def test_edit_of_kernels_invalidates_compiled_cache(tmp_path):
+    """A changed kernels.py (engine.py untouched) must not reuse the cached machine code."""
+    pkg = tmp_path / "src" / "dipc"
+    shutil.copytree(Path(engine.__file__).parent, pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    env = {**os.environ, "PYTHONPATH": str(tmp_path / "src"), "DIPC_CACHE_DIR": str(tmp_path / "cache")}
+    env.pop("NUMBA_CACHE_DIR", None)
+
+    def probe():
+        out = subprocess.run([sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True, check=True,
+                             cwd=tmp_path)
+        err, key = out.stdout.split()
+        return float(err), key
+
+    err0, key0 = probe()
+    assert err0 == 0.0
+    kfile = pkg / "kernels.py"
+    text = kfile.read_text()
+    assert "return x[1], f0 + g0 * u," in text
+    kfile.write_text(text.replace("return x[1], f0 + g0 * u,", "return 2.0 * x[1], f0 + g0 * u,"))
+    err1, key1 = probe()
+    assert key1 != key0
+    assert err1 == 0.0  # recompiled from the edited kernels: still equal to the (edited) numpy path
