@@ -5,6 +5,7 @@ the numbers of the runs."""
 from __future__ import annotations
 
 import base64
+import math
 import html
 import re
 from pathlib import Path
@@ -132,7 +133,7 @@ def build_report(ctx: dict[str, Any]) -> Doc:
     z = g2_zero_phi1(0.1, P)
     if z is not None:
         items.append(f"The input gain g2 that eq. (25) divides by changes sign at phi1 = {z:.4f} rad for phi2 = 0.1 rad; "
-                     f"the paper's phi1 = pi/8 = {3.14159265358979 / 8:.4f} rad start lies beyond it.")
+                     f"the paper's phi1 = pi/8 = {math.pi / 8:.4f} rad start lies beyond it.")
     sign = find(runs, "nominal", "dbsmc-sign", "nominal")
     items.append(f"Eq. (25) as printed (pure sign): peak |u| {sign.metrics['peak_u']:.1f} N, cart "
                  f"{_sec(sign.metrics['settling_x0'], cfg)}, chattering index {sign.metrics['chattering']:.3g} N/s "
