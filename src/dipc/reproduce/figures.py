@@ -45,7 +45,10 @@ def _finish(fig, axes, title: str, xlabel: str = "time t [s]"):
     for ax in np.atleast_2d(axes)[-1]:
         ax.set_xlabel(xlabel)
     fig.suptitle(title, fontsize=11)
-    fig.tight_layout()
+    # fixed margins instead of tight_layout (which draws the figure once more, a third of the time)
+    h = fig.get_figheight()
+    fig.subplots_adjust(left=0.1, right=0.98, top=1 - 0.55 / h, bottom=0.5 / h, hspace=0.42 * 2.6 / max(
+        h / max(len(np.atleast_2d(axes)), 1), 1.0), wspace=0.22)
     return fig
 
 
@@ -145,6 +148,11 @@ def _ic(runs, cfg, sig, number, what):
     for i, r in enumerate(ic):
         lab = r.case + ("" if r.result.status == "ok" else f" ({r.result.status} at {r.result.t_fail:.2f} s)")
         _plot(ax, r, sig, label=lab, color=cmap(i), lw=1.2)
+    ok = [_y(r, sig) for r in ic if r.result.status == "ok"]
+    if ok and len(ok) < len(ic):  # keep the completed runs readable; a fallen run leaves the axes
+        lo, hi = min(float(np.min(y)) for y in ok), max(float(np.max(y)) for y in ok)
+        pad = 0.1 * (hi - lo) if hi > lo else 0.1
+        ax.set_ylim(lo - pad, hi + pad)
     ax.set_ylabel(_YLABEL[sig])
     ax.legend(fontsize=7)
     return _finish(fig, axes, f"Fig. {number}: {what} for varying initial angles (DB-SMC)")
