@@ -90,6 +90,7 @@ def atomic_write(path: str | os.PathLike, write: Callable[[object], None], mode:
     try:
         with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8", "newline": ""})) as fh:
             write(fh)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual mode
         os.replace(tmp, p)
     except BaseException:
         try:
@@ -97,6 +98,12 @@ def atomic_write(path: str | os.PathLike, write: Callable[[object], None], mode:
         except FileNotFoundError:
             pass
         raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def progress(iterable, *, total: int | None = None, desc: str = "", enabled: bool = True):
