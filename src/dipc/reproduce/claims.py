@@ -140,6 +140,10 @@ def build_claims(runs: list[Run], cfg: Config) -> list[Claim]:
             reason += " (faster than stated)"
         if not rule(v, T0) and sig.startswith("x0"):
             reason += f"; {lin_note}"
+            tc, xc, vc = _crest(db)
+            reason += (f"; at t = {tc:.2f} s the cart crests at x0 = {xc:.3f} m with x0_dot = {vc:.2g} m/s and then "
+                       f"drifts back at under {np.max(np.abs(db.result.x[db.result.t > tc, 1])):.2g} m/s: "
+                       "a plot of the first few seconds looks settled there")
         add(Claim(cid, fig, text, f"settles at {_s(v, tend)}", _v(rule(v, T0)), reason))
     tail = db.result.t >= 5.0
     u_tail = db.result.u[:-1][tail[:-1]]
@@ -182,12 +186,18 @@ def build_claims(runs: list[Run], cfg: Config) -> list[Claim]:
     # ---------------- section 5.3: disturbance ----------------
     dist = [r for r in runs if r.study == "disturbance"]
     if dist:
-        add_dist(add, dist, cfg)
+        add_dist(add, dist, cfg, db)
     # ---------------- section 6: Table 2 ----------------
     add_table2(add, runs, cfg)
     # ---------------- abstract: comparisons ----------------
     add_abstract(add, nom, cl, runs, cfg)
     return out
+
+
+def _crest(run: Run) -> tuple[float, float, float]:
+    """``(t, x0, x0_dot)`` at the cart's largest excursion (the crest of its first, slow swing)."""
+    k = int(np.argmax(np.abs(run.result.x[:, 0])))
+    return float(run.result.t[k]), float(run.result.x[k, 0]), float(run.result.x[k, 1])
 
 
 def _settle(run: Run, sig: str, band: float) -> float | None:
@@ -315,7 +325,7 @@ def _name(v: float) -> str:
     return f"{v:.4g}"
 
 
-def add_dist(add: Callable, dist: list[Run], cfg: Config) -> None:
+def add_dist(add: Callable, dist: list[Run], cfg: Config, db_nominal: Run | None = None) -> None:
     from ..analysis.metrics import settling_time
     from ..disturbances import DEFAULTS, describe
 
@@ -338,7 +348,11 @@ def add_dist(add: Callable, dist: list[Run], cfg: Config) -> None:
     if "bias" in db:
         reason += f" (simulated {means['bias']:+.3f} m)"
     reason += (f"; 0.3 m would need b = {abs(0.3 * K0):.3g} N, and a zero-mean disturbance leaves the cart near 0 — "
-               "the paper's disturbance must have had a non-zero mean")
+               "a disturbance explanation needs a non-zero mean")
+    if db_nominal is not None:
+        tc, xc, _ = _crest(db_nominal)
+        reason += (f"; alternatively, without any disturbance the cart's slow first swing crests at x0 = {xc:.3f} m "
+                   f"(t = {tc:.2f} s, zero velocity), so a plot of the first few seconds shows it 'settled' near 0.3 m")
     add(Claim("D1", "5.3, Fig. 13", "Under the actuator disturbance the cart settles at a position close to 0.3 m.",
               meas, UNCHECKABLE, reason))
     osc = {p: float(np.ptp(tail(db[p]))) for p in profiles if p in ("sinusoid", "noise")}
