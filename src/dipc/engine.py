@@ -17,6 +17,13 @@ empty directory.  Base directory, in order: ``$DIPC_CACHE_DIR``; ``$NUMBA_CACHE_
 package's ``__pycache__`` when writable; ``$XDG_CACHE_HOME/dipc`` (``~/.cache/dipc``).  Key
 directories of other sources unused for a day are pruned when a new key is first used.
 
+Numerics
+--------
+No ``fastmath`` (results equal the numpy path to rounding: tested <= 1e-12, in practice bitwise).
+``error_model="numpy"``: a division by zero gives inf/nan (the run then ends as ``diverged``)
+where the Python path would raise; dipc's controllers validate their divisors, so this only
+matters for hand-made packed vectors.
+
 Disturbance inside the kernel
 -----------------------------
 A per-run vector of :data:`DIST_FIELDS` gives ``d(t_k)`` as the sum of the profiles of

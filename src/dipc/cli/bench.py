@@ -6,17 +6,19 @@ phi2 = 0.1``, 10 s, control at 1 kHz (``dt = 1 ms``, one RK4 step per period).
 Methods (``--json`` row names):
 
 ``python-control``
-    ``control.input_output_response`` of a ``control.nlsys`` whose update function is the closed
-    loop ``F(x, DBSMC(t, x))`` (dipc's Python kernels), RK45 with ``rtol = 1e-8`` (default
-    ``atol``), evaluated at the 1 kHz grid.  python-control has no zero-order hold for a
-    continuous plant with a sampled controller, so the controller is evaluated continuously (the
-    ``dt -> 0`` limit of the ZOH loop; the printed deviation from the ZOH trajectory shows the
-    difference).  A closed-loop update function is the cheapest python-control formulation
-    (an ``interconnect`` of plant and static controller adds overhead), i.e. the fair one.
+    The same sampled-data loop: every 1 ms the DB-SMC is evaluated (dipc's Python law) and held,
+    and ``control.input_output_response`` of a ``control.nlsys`` of the plant (dipc's Python
+    kernels as its update function, one input) integrates the held interval, RK45,
+    ``rtol = 1e-8`` (default ``atol``).  python-control has no zero-order hold between a
+    continuous plant and a sampled static controller, so this per-interval loop is the faithful
+    ZOH; its trajectory equals dipc's to integration accuracy (printed column).
 ``solve_ivp``
-    ``scipy.integrate.solve_ivp`` on the same continuous closed loop, RK45, ``rtol = 1e-8``,
-    ``t_eval`` = the grid (one call; integrating each 1-ms ZOH interval separately would add
-    10^4 calls of overhead and would not be fair to it).
+    The same per-interval ZOH loop with ``scipy.integrate.solve_ivp`` (RK45, ``rtol = 1e-8``).
+
+Both are also timed on the *continuous* closed loop ``F(x, DBSMC(t, x))`` in one call (a
+closed-loop ``nlsys`` update function / one ``solve_ivp`` with ``t_eval`` = the grid): far
+fewer calls, but a different system (the controller is not sampled at 1 kHz; the printed
+deviation from the ZOH trajectory shows it).  They are printed, not written to ``--json``.
 ``numpy``
     ``dipc.simulate(..., method="numpy")``: the readable Python ZOH + RK4 loop.
 ``compiled``
@@ -56,8 +58,8 @@ def register(sub) -> None:
                     "trajectory-steps per second and ratios, and each controller's cost per evaluation.",
         epilog="Example: dipc bench --json bench.json",
     )
-    p.add_argument("--repeats", type=positive_int, default=7,
-                   help="timed repeats of the fast methods (compiled, compiled-batch) (default 7)")
+    p.add_argument("--repeats", type=positive_int, default=3,
+                   help="timed repeats of compiled-batch; compiled runs 5 x max(5, this) (default 3)")
     p.add_argument("--slow-repeats", type=positive_int, default=3,
                    help="timed repeats of python-control, solve_ivp and numpy (default 3)")
     p.add_argument("--n-batch", type=positive_int, default=10_000, help="trajectories in the batch (default 10000)")
@@ -132,8 +134,19 @@ def run(args: argparse.Namespace) -> int:
         return np.array(kernels.derivative(x, ctrl(t, x), P))
 
     results: dict[str, float] = {}
+    info: dict[str, float] = {}  # printed, not in --json: the continuous-controller variants
     deviation: dict[str, float] = {}
     notes: dict[str, str] = {}
+
+    def zoh_loop(step):
+        """The 1 kHz ZOH loop with ``step(k, x, u) -> x(t_k+1)`` integrating one held interval."""
+        x = x0.copy()
+        xs = np.empty((n + 1, 6))
+        xs[0] = x
+        for k in range(n):
+            x = step(k, x, ctrl(k * dt, x.copy()))
+            xs[k + 1] = x
+        return xs
 
     if "python-control" not in skip:
         try:
@@ -142,27 +155,49 @@ def run(args: argparse.Namespace) -> int:
             notes["python-control"] = "not installed (pip install 'dipc[bench]')"
             log("python-control not installed: skipped")
         else:
-            sysm = control.nlsys(lambda t, x, u, params: closed_loop(t, x), None, inputs=0, states=6, outputs=6,
-                                 name="dipc_dbsmc")
+            plant_sys = control.nlsys(lambda t, x, u, params: np.array(kernels.derivative(x, u[0], P)), None,
+                                      inputs=1, states=6, outputs=6, name="dipc_plant")
+            loop_sys = control.nlsys(lambda t, x, u, params: closed_loop(t, x), None, inputs=0, states=6,
+                                     outputs=6, name="dipc_dbsmc")
             out = {}
 
-            def pc():
-                out["r"] = control.input_output_response(sysm, grid, 0.0, x0, solve_ivp_method="RK45",
-                                                         solve_ivp_kwargs={"rtol": 1e-8})
+            def pc_step(k, x, u):
+                r = control.input_output_response(plant_sys, [k * dt, (k + 1) * dt], u, x, solve_ivp_method="RK45",
+                                                  solve_ivp_kwargs={"rtol": 1e-8})
+                return r.states[:, -1]
 
-            results["python-control"] = _median_time(pc, slow_repeats, "python-control", log)
-            deviation["python-control"] = float(np.max(np.abs(out["r"].states.T - xs_ref)[:, [2, 4]]))
+            def pc():
+                out["r"] = zoh_loop(pc_step)
+
+            def pc_cont():
+                out["c"] = control.input_output_response(loop_sys, grid, 0.0, x0, solve_ivp_method="RK45",
+                                                         solve_ivp_kwargs={"rtol": 1e-8}).states.T
+
+            results["python-control"] = _median_time(pc, slow_repeats, "python-control (ZOH)", log)
+            deviation["python-control"] = float(np.max(np.abs(out["r"] - xs_ref)[:, [2, 4]]))
+            info["python-control, continuous u"] = _median_time(pc_cont, slow_repeats, "python-control (continuous)", log)
+            deviation["python-control, continuous u"] = float(np.max(np.abs(out["c"] - xs_ref)[:, [2, 4]]))
 
     if "solve_ivp" not in skip:
         from scipy.integrate import solve_ivp
 
         out = {}
 
-        def si():
-            out["r"] = solve_ivp(closed_loop, (0.0, grid[-1]), x0, method="RK45", rtol=1e-8, t_eval=grid)
+        def si_step(k, x, u):
+            r = solve_ivp(lambda t, y: np.array(kernels.derivative(y, u, P)), (k * dt, (k + 1) * dt), x,
+                          method="RK45", rtol=1e-8)
+            return r.y[:, -1]
 
-        results["solve_ivp"] = _median_time(si, slow_repeats, "solve_ivp", log)
-        deviation["solve_ivp"] = float(np.max(np.abs(out["r"].y.T - xs_ref)[:, [2, 4]]))
+        def si():
+            out["r"] = zoh_loop(si_step)
+
+        def si_cont():
+            out["c"] = solve_ivp(closed_loop, (0.0, grid[-1]), x0, method="RK45", rtol=1e-8, t_eval=grid).y.T
+
+        results["solve_ivp"] = _median_time(si, slow_repeats, "solve_ivp (ZOH)", log)
+        deviation["solve_ivp"] = float(np.max(np.abs(out["r"] - xs_ref)[:, [2, 4]]))
+        info["solve_ivp, continuous u"] = _median_time(si_cont, slow_repeats, "solve_ivp (continuous)", log)
+        deviation["solve_ivp, continuous u"] = float(np.max(np.abs(out["c"] - xs_ref)[:, [2, 4]]))
 
     if "numpy" not in skip:
         out = {}
@@ -218,16 +253,19 @@ def run(args: argparse.Namespace) -> int:
 
     print(f"dipc bench: DB-SMC closed loop, nominal plant, x0=(0, 0, pi/12, 0, 0.1, 0), {n * dt:g} s at 1 kHz "
           f"({n} RK4 steps); numba {numba.__version__}, {numba.get_num_threads()} threads")
-    print(f"{'method':<16} {'median/traj':>12} {'ns/step':>12} {'traj-steps/s':>14} {'repeats':>8} "
+    print(f"{'method':<29} {'median/traj':>12} {'ns/step':>12} {'traj-steps/s':>14} {'repeats':>8} "
           f"{'max|dphi| vs ZOH':>17}")
     reps_of = {"python-control": slow_repeats, "solve_ivp": slow_repeats, "numpy": slow_repeats,
                "compiled": max(repeats, 5) * 5, "compiled-batch": repeats}
     for r in rows:
         m = r["method"]
-        print(f"{m:<16} {_fmt_time(r['median_s_per_trajectory']):>12} {r['ns_per_step']:>12.1f} "
+        print(f"{m:<29} {_fmt_time(r['median_s_per_trajectory']):>12} {r['ns_per_step']:>12.1f} "
               f"{r['traj_steps_per_s']:>14.3e} {reps_of[m]:>8} {deviation[m]:>17.2e}")
+    for m, s in info.items():
+        print(f"{m:<29} {_fmt_time(s):>12} {s / n * 1e9:>12.1f} {n / s:>14.3e} {slow_repeats:>8} "
+              f"{deviation[m]:>17.2e}   (not a ZOH loop; not in --json)")
     for m, why in notes.items():
-        print(f"{m:<16} skipped: {why}")
+        print(f"{m:<29} skipped: {why}")
     if "compiled-batch" in results:
         print(f"(compiled-batch: N = {n_batch} trajectories per call, time per trajectory = call time / N)")
     for fast in ("compiled", "compiled-batch"):
