@@ -175,8 +175,9 @@ def test_edit_of_kernels_invalidates_compiled_cache(tmp_path):
     assert err0 == 0.0
     kfile = pkg / "kernels.py"
     text = kfile.read_text()
-    assert "return x[1], f0 + g0 * u," in text
-    kfile.write_text(text.replace("return x[1], f0 + g0 * u,", "return 2.0 * x[1], f0 + g0 * u,"))
+    line = "return x[1], a0, x[3], a1, x[5], a2"
+    assert line in text
+    kfile.write_text(text.replace(line, "return 2.0 * x[1], a0, x[3], a1, x[5], a2"))
     err1, key1 = probe()
     assert key1 != key0
     assert err1 == 0.0  # recompiled from the edited kernels: still equal to the (edited) numpy path

@@ -162,28 +162,8 @@ def controller_spec(controller) -> tuple[int, np.ndarray]:
 
 @_jit(inline="always")
 def _rk4(x, u, P, h):
-    """One RK4 step of ``x_dot = F(x, u)`` on a 6-tuple state (kept in registers).
-
-    The same operations in the same order as ``dipc.simulate._rk4_step`` (bitwise equal).
-    """
-    hh = 0.5 * h
-    k1 = kernels.derivative(x, u, P)
-    t = (x[0] + hh * k1[0], x[1] + hh * k1[1], x[2] + hh * k1[2], x[3] + hh * k1[3], x[4] + hh * k1[4],
-         x[5] + hh * k1[5])
-    k2 = kernels.derivative(t, u, P)
-    t = (x[0] + hh * k2[0], x[1] + hh * k2[1], x[2] + hh * k2[2], x[3] + hh * k2[3], x[4] + hh * k2[4],
-         x[5] + hh * k2[5])
-    k3 = kernels.derivative(t, u, P)
-    t = (x[0] + h * k3[0], x[1] + h * k3[1], x[2] + h * k3[2], x[3] + h * k3[3], x[4] + h * k3[4],
-         x[5] + h * k3[5])
-    k4 = kernels.derivative(t, u, P)
-    h6 = h / 6.0
-    return (x[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
-            x[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
-            x[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
-            x[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
-            x[4] + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]),
-            x[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]))
+    """One RK4 step on a 6-tuple state (kept in registers): :func:`dipc.kernels.rk4_step`."""
+    return kernels.rk4_step(x, u, P, h)
 
 
 @_jit()

@@ -47,42 +47,63 @@ def rho_constants(P):
 
 
 @register_jitable
+def trig(phi1, phi2):
+    """``(sin phi1, cos phi1, sin phi2, cos phi2, sin(phi1 - phi2), cos(phi1 - phi2))``.
+
+    The difference angle comes from the angle-sum identities (four libm calls, not six).
+    """
+    s1 = math.sin(phi1)
+    c1 = math.cos(phi1)
+    s2 = math.sin(phi2)
+    c2 = math.cos(phi2)
+    return s1, c1, s2, c2, s1 * c2 - c1 * s2, c1 * c2 + s1 * s2
+
+
+@register_jitable
+def mass_entries_t(c1, c2, c12, P):
+    """Upper triangle of D from the cosines (see :func:`mass_entries`)."""
+    rho1, rho2, rho3, rho4, rho5, rho6 = rho_constants(P)
+    return rho1, rho2 * c1, rho3 * c2, rho4, rho5 * c12, rho6
+
+
+@register_jitable
+def coriolis_entries_t(s1, s2, s12, phi1_dot, phi2_dot, P):
+    """Non-zero entries of C from the sines (see :func:`coriolis_entries`)."""
+    _, rho2, rho3, _, rho5, _ = rho_constants(P)
+    return -rho2 * s1 * phi1_dot, -rho3 * s2 * phi2_dot, rho5 * s12 * phi2_dot, -rho5 * s12 * phi1_dot
+
+
+@register_jitable
+def gravity_entries_t(s1, s2, P):
+    """Non-zero entries of G from the sines (see :func:`gravity_entries`)."""
+    _, rho2, rho3, _, _, _ = rho_constants(P)
+    g = P[9]
+    return -rho2 * g * s1, -rho3 * g * s2
+
+
+@register_jitable
 def mass_entries(phi1, phi2, P):
     """Upper triangle ``(d11, d12, d13, d22, d23, d33)`` of D(phi), eq. (7).
 
     ``d13 = rho3 cos(phi2)``: the matrix form is right here; the scalar first equation of
     section 2 prints ``sin(phi2)`` (a typo, see ``docs/model.md``).
     """
-    rho1, rho2, rho3, rho4, rho5, rho6 = rho_constants(P)
-    return (
-        rho1,
-        rho2 * math.cos(phi1),
-        rho3 * math.cos(phi2),
-        rho4,
-        rho5 * math.cos(phi1 - phi2),
-        rho6,
-    )
+    s1, c1, s2, c2, s12, c12 = trig(phi1, phi2)
+    return mass_entries_t(c1, c2, c12, P)
 
 
 @register_jitable
 def coriolis_entries(phi1, phi1_dot, phi2, phi2_dot, P):
     """Non-zero entries ``(c12, c13, c23, c32)`` of C(phi, phi_dot), eq. (7)."""
-    _, rho2, rho3, _, rho5, _ = rho_constants(P)
-    s12 = math.sin(phi1 - phi2)
-    return (
-        -rho2 * math.sin(phi1) * phi1_dot,
-        -rho3 * math.sin(phi2) * phi2_dot,
-        rho5 * s12 * phi2_dot,
-        -rho5 * s12 * phi1_dot,
-    )
+    s1, c1, s2, c2, s12, c12 = trig(phi1, phi2)
+    return coriolis_entries_t(s1, s2, s12, phi1_dot, phi2_dot, P)
 
 
 @register_jitable
 def gravity_entries(phi1, phi2, P):
     """Non-zero entries ``(G2, G3)`` of G(phi), eq. (7) (``G1 = 0``)."""
-    _, rho2, rho3, _, _, _ = rho_constants(P)
-    g = P[9]
-    return -rho2 * g * math.sin(phi1), -rho3 * g * math.sin(phi2)
+    s1, c1, s2, c2, s12, c12 = trig(phi1, phi2)
+    return gravity_entries_t(s1, s2, P)
 
 
 @register_jitable
@@ -90,50 +111,86 @@ def affine_terms(x, P):
     """Drift and input gain of eq. (9): ``(f0, f1, f2, g0, g1, g2)``.
 
     ``qdd = f + g u`` with ``f = D^{-1}(-C qd - G)`` and ``g = D^{-1} H`` (eq. 8), obtained by
-    a Cholesky *solve* of the symmetric positive definite 3x3 system for both right-hand sides
-    (no inverse is formed).
+    Gaussian elimination for both right-hand sides at once (no inverse is formed): ``x0_ddot``
+    is eliminated with the pivot ``d11 = rho1`` (a constant), which leaves the 2x2 Schur
+    complement system of the two angles, solved by elimination with one division by its
+    determinant; back substitution gives ``x0_ddot``.  This keeps a single division on the
+    state-dependent critical path (the engine's speed) and is exact to rounding for the
+    symmetric positive definite D (tested against LAPACK and SymPy).
     """
-    phi1 = x[2]
+    s1, c1, s2, c2, s12, c12 = trig(x[2], x[4])
+    return affine_terms_t(x, P, s1, c1, s2, c2, s12, c12)
+
+
+@register_jitable
+def _eliminate(x, P, s1, c1, s2, c2, s12, c12):
+    """D, the right-hand side ``b = -C qd - G`` and the elimination of ``x0_ddot`` (pivot ``d11``).
+
+    Returns ``(d12, d13, inv11, e2, e3, s22, s23, s33, idet, b1, b2, b3, det)`` with ``S`` the 2x2
+    Schur complement of ``d11`` in D, ``det = det S > 0`` and ``idet = 1 / det``.
+    """
     phi1_dot = x[3]
-    phi2 = x[4]
     phi2_dot = x[5]
-    d11, d12, d13, d22, d23, d33 = mass_entries(phi1, phi2, P)
-    c12, c13, c23, c32 = coriolis_entries(phi1, phi1_dot, phi2, phi2_dot, P)
-    G2, G3 = gravity_entries(phi1, phi2, P)
-    # right-hand side b = -C qd - G  (qd = (x0_dot, phi1_dot, phi2_dot); C's first column is 0)
-    b1 = -(c12 * phi1_dot + c13 * phi2_dot)
-    b2 = -(c23 * phi2_dot) - G2
-    b3 = -(c32 * phi1_dot) - G3
-    # Cholesky factor D = L L^T
-    l11 = math.sqrt(d11)
-    l21 = d12 / l11
-    l31 = d13 / l11
-    l22 = math.sqrt(d22 - l21 * l21)
-    l32 = (d23 - l31 * l21) / l22
-    l33 = math.sqrt(d33 - l31 * l31 - l32 * l32)
-    # forward substitution L y = b, for b and for H = (1, 0, 0)
-    y1 = b1 / l11
-    y2 = (b2 - l21 * y1) / l22
-    y3 = (b3 - l31 * y1 - l32 * y2) / l33
-    h1 = 1.0 / l11
-    h2 = (-l21 * h1) / l22
-    h3 = (-l31 * h1 - l32 * h2) / l33
-    # back substitution L^T a = y
-    f2 = y3 / l33
-    f1 = (y2 - l32 * f2) / l22
-    f0 = (y1 - l21 * f1 - l31 * f2) / l11
-    g2 = h3 / l33
-    g1 = (h2 - l32 * g2) / l22
-    g0 = (h1 - l21 * g1 - l31 * g2) / l11
+    d11, d12, d13, d22, d23, d33 = mass_entries_t(c1, c2, c12, P)
+    k12, k13, k23, k32 = coriolis_entries_t(s1, s2, s12, phi1_dot, phi2_dot, P)
+    G2, G3 = gravity_entries_t(s1, s2, P)
+    # b = -C qd - G  (qd = (x0_dot, phi1_dot, phi2_dot); C's first column is 0)
+    b1 = -(k12 * phi1_dot + k13 * phi2_dot)
+    b2 = -(k23 * phi2_dot) - G2
+    b3 = -(k32 * phi1_dot) - G3
+    inv11 = 1.0 / d11
+    e2 = d12 * inv11
+    e3 = d13 * inv11
+    s22 = d22 - e2 * d12
+    s23 = d23 - e2 * d13
+    s33 = d33 - e3 * d13
+    det = s22 * s33 - s23 * s23
+    idet = 1.0 / det
+    return d12, d13, inv11, e2, e3, s22, s23, s33, idet, b1, b2, b3, det
+
+
+@register_jitable
+def _numerators(el, h1, h2, h3):
+    """``(n1, n2)`` with ``(a1, a2) = (n1, n2) / det S`` for ``D a = (h1, h2, h3)``."""
+    e2, e3, s22, s23, s33 = el[3], el[4], el[5], el[6], el[7]
+    r2 = h2 - e2 * h1
+    r3 = h3 - e3 * h1
+    return s33 * r2 - s23 * r3, s22 * r3 - s23 * r2
+
+
+@register_jitable
+def _solve(el, h1, h2, h3):
+    """Solve ``D a = (h1, h2, h3)`` with the elimination ``el`` of :func:`_eliminate`."""
+    n1, n2 = _numerators(el, h1, h2, h3)
+    a1 = n1 * el[8]
+    a2 = n2 * el[8]
+    a0 = (h1 - el[0] * a1 - el[1] * a2) * el[2]
+    return a0, a1, a2
+
+
+@register_jitable
+def affine_terms_t(x, P, s1, c1, s2, c2, s12, c12):
+    """:func:`affine_terms` with the trigonometric functions of the angles given (see :func:`trig`)."""
+    el = _eliminate(x, P, s1, c1, s2, c2, s12, c12)
+    f0, f1, f2 = _solve(el, el[9], el[10], el[11])
+    g0, g1, g2 = _solve(el, 1.0, 0.0, 0.0)
     return f0, f1, f2, g0, g1, g2
 
 
 @register_jitable
+def derivative_t(x, u, P, s1, c1, s2, c2, s12, c12):
+    """``x_dot`` with the trigonometric functions given: one solve ``D q_ddot = b + H u``."""
+    el = _eliminate(x, P, s1, c1, s2, c2, s12, c12)
+    a0, a1, a2 = _solve(el, el[9] + u, el[10], el[11])
+    return x[1], a0, x[3], a1, x[5], a2
+
+
+@register_jitable
 def derivative(x, u, P):
-    """``x_dot = F(x, u)`` (eq. 9, paper order) as a 6-tuple (the compiled engine keeps the
-    state in registers with it; ``x`` may be a tuple)."""
-    f0, f1, f2, g0, g1, g2 = affine_terms(x, P)
-    return x[1], f0 + g0 * u, x[3], f1 + g1 * u, x[5], f2 + g2 * u
+    """``x_dot = F(x, u)`` (eq. 9, paper order) as a 6-tuple, from one solve
+    ``D q_ddot = -C qd - G + H u`` (``x`` may be a tuple; the compiled engine keeps it in registers)."""
+    s1, c1, s2, c2, s12, c12 = trig(x[2], x[4])
+    return derivative_t(x, u, P, s1, c1, s2, c2, s12, c12)
 
 
 @register_jitable
@@ -141,6 +198,67 @@ def state_derivative(x, u, P, out):
     """Write ``x_dot = F(x, u)`` (eq. 9, paper order) into ``out`` (length 6) and return it."""
     out[0], out[1], out[2], out[3], out[4], out[5] = derivative(x, u, P)
     return out
+
+
+@register_jitable
+def shift_sincos(s, c, d):
+    """``(sin(a + d), cos(a + d))`` from ``s = sin a``, ``c = cos a`` (angle-sum identities).
+
+    For ``|d| < 0.05`` rad ``sin d`` and ``cos d`` come from their Taylor series to ``d^11`` and
+    ``d^10`` (truncation below 1e-21, far under rounding); larger ``d`` calls libm.
+    """
+    if abs(d) < 0.05:
+        d2 = d * d
+        sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 * (1.0 / 362880.0)))))
+        cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 * (1.0 / 40320.0 - d2 * (1.0 / 3628800.0)))))
+    else:
+        sd = math.sin(d)
+        cd = math.cos(d)
+    return s * cd + c * sd, c * cd - s * sd
+
+
+@register_jitable
+def _derivative_at(x, u, P, s1, c1, s2, c2):
+    return derivative_t(x, u, P, s1, c1, s2, c2, s1 * c2 - c1 * s2, c1 * c2 + s1 * s2)
+
+
+@register_jitable
+def rk4_step(x, u, P, h):
+    """One classical RK4 step of ``x_dot = F(x, u)`` with ``u`` held; ``x`` a 6-sequence, returns a 6-tuple.
+
+    The single definition of the integrator step for the numpy path and the compiled engine.
+    The sines and cosines of the stage angles ``phi + a h k`` are obtained from those at ``x``
+    by :func:`shift_sincos` (the stage offsets are small), so a step calls libm four times
+    instead of sixteen; the result equals the textbook step to rounding (tested).
+    """
+    hh = 0.5 * h
+    s1 = math.sin(x[2])
+    c1 = math.cos(x[2])
+    s2 = math.sin(x[4])
+    c2 = math.cos(x[4])
+    k1 = _derivative_at(x, u, P, s1, c1, s2, c2)
+    t = (x[0] + hh * k1[0], x[1] + hh * k1[1], x[2] + hh * k1[2], x[3] + hh * k1[3], x[4] + hh * k1[4],
+         x[5] + hh * k1[5])
+    a1, b1 = shift_sincos(s1, c1, hh * k1[2])
+    a2, b2 = shift_sincos(s2, c2, hh * k1[4])
+    k2 = _derivative_at(t, u, P, a1, b1, a2, b2)
+    t = (x[0] + hh * k2[0], x[1] + hh * k2[1], x[2] + hh * k2[2], x[3] + hh * k2[3], x[4] + hh * k2[4],
+         x[5] + hh * k2[5])
+    a1, b1 = shift_sincos(s1, c1, hh * k2[2])
+    a2, b2 = shift_sincos(s2, c2, hh * k2[4])
+    k3 = _derivative_at(t, u, P, a1, b1, a2, b2)
+    t = (x[0] + h * k3[0], x[1] + h * k3[1], x[2] + h * k3[2], x[3] + h * k3[3], x[4] + h * k3[4],
+         x[5] + h * k3[5])
+    a1, b1 = shift_sincos(s1, c1, h * k3[2])
+    a2, b2 = shift_sincos(s2, c2, h * k3[4])
+    k4 = _derivative_at(t, u, P, a1, b1, a2, b2)
+    h6 = h / 6.0
+    return (x[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+            x[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+            x[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
+            x[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
+            x[4] + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]),
+            x[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]))
 
 
 @register_jitable
@@ -207,7 +325,8 @@ def guarded_inverse(g, g_min):
 DB_YD0, DB_YD1, DB_YD2, DB_C0, DB_C1, DB_C2, DB_C3, DB_C, DB_DELTA = range(9)
 DB_DZ1, DB_DZ2, DB_ZU1, DB_ZU2, DB_G2MIN = range(9, 14)
 DB_MODEL = 14  # 10 model parameters follow
-DB_LEN = DB_MODEL + 10
+DB_IDZ1, DB_IDZ2, DB_IDELTA = 24, 25, 26  # 1/Dz1, 1/Dz2, 1/Delta (0 when Delta = 0)
+DB_LEN = 27
 
 
 @register_jitable
@@ -223,9 +342,9 @@ def dbsmc_signals(x, cp):
     e0d = x[1]
     e1d = x[3]
     s0 = cp[DB_C0] * e0 + e0d  # eq. (14)
-    z1 = sat(s0 / cp[DB_DZ1]) * cp[DB_ZU1]  # eq. (22)
+    z1 = sat(s0 * cp[DB_IDZ1]) * cp[DB_ZU1]  # eq. (22): sat(s0 / Dz1) zu1
     sd1 = cp[DB_C1] * (e1 - z1) + e1d  # eq. (21)
-    z2 = sat(sd1 / cp[DB_DZ2]) * cp[DB_ZU2]  # eq. (24)
+    z2 = sat(sd1 * cp[DB_IDZ2]) * cp[DB_ZU2]  # eq. (24): sat(s_d1 / Dz2) zu2
     sd2 = cp[DB_C2] * (e2 - z2) + x[5]  # eq. (23)
     return e0, e1, e2, s0, z1, sd1, z2, sd2
 
@@ -234,19 +353,33 @@ def dbsmc_signals(x, cp):
 def dbsmc_law(x, cp):
     """The DB-SMC control force of eq. (25) [N].
 
-    ``cp`` layout: ``yd0, yd1, yd2, c0, c1, c2, c3, C, Delta, Dz1, Dz2, zu1, zu2, g2_min``
-    then the controller's own 10 model parameters.  ``Delta > 0`` replaces ``sign(s_d2)`` by
-    ``sat(s_d2 / Delta)``; ``Delta == 0`` is eq. (25) as printed.  ``1/g2`` is guarded by
-    :func:`guarded_inverse` with ``g2_min``.
+    ``cp`` layout: ``yd0, yd1, yd2, c0, c1, c2, c3, C, Delta, Dz1, Dz2, zu1, zu2, g2_min``, the
+    controller's own 10 model parameters, then ``1/Dz1, 1/Dz2, 1/Delta`` (built by
+    :meth:`dipc.DBSMC.packed`).  ``Delta > 0`` replaces ``sign(s_d2)`` by ``sat(s_d2 / Delta)``;
+    ``Delta == 0`` is eq. (25) as printed.
+
+    Evaluation: with ``f2 = n_f / det`` and ``g2 = n_g / det`` from the elimination of D (``det > 0``),
+    ``u = (1/g2)(-f2 + w) = (w det - n_f) / n_g`` where ``w = -e2 - c2 e2_dot + yd2_ddot - c3 s_d2
+    - C sw(s_d2)``: one division.  Where ``|g2| < g2_min`` the divisor ``g2`` is replaced by
+    ``g2_min`` with the sign of ``g2`` (:func:`guarded_inverse`).
     """
     e0, e1, e2, s0, z1, sd1, z2, sd2 = dbsmc_signals(x, cp)
-    f0, f1, f2, g0, g1, g2 = affine_terms(x, cp[DB_MODEL:DB_LEN])
-    inv_g2 = guarded_inverse(g2, cp[DB_G2MIN])
-    e2d = x[5]
+    Pm = cp[DB_MODEL:DB_MODEL + 10]
+    s1, c1, s2, c2, s12, c12 = trig(x[2], x[4])
+    el = _eliminate(x, Pm, s1, c1, s2, c2, s12, c12)
+    nf1, nf2 = _numerators(el, el[9], el[10], el[11])
+    ng1, ng2 = _numerators(el, 1.0, 0.0, 0.0)
+    det = el[12]
+    if cp[DB_DELTA] > 0.0:
+        sw = sat(sd2 * cp[DB_IDELTA])
+    else:
+        sw = sign(sd2)
     ydd2 = 0.0  # constant reference
-    return inv_g2 * (
-        -f2 - e2 - cp[DB_C2] * e2d + ydd2 - cp[DB_C3] * sd2 - cp[DB_C] * switching(sd2, cp[DB_DELTA])
-    )
+    w = -e2 - cp[DB_C2] * x[5] + ydd2 - cp[DB_C3] * sd2 - cp[DB_C] * sw
+    g2_min = cp[DB_G2MIN]
+    if abs(ng2) >= g2_min * det:
+        return (w * det - nf2) / ng2
+    return guarded_inverse(ng2 * el[8], g2_min) * (w - nf2 * el[8])
 
 
 # LQR packed layout: K (6), x_ref (6)
@@ -274,7 +407,7 @@ def smc_law(x, cp):
     ``s_dot = S F(x) + (S G(x)) u``; the law makes ``s_dot = -lam s - eta sat(s / phi)``:
     ``u = -(S F + lam s + eta sat(s/phi)) / (S G)``, with ``1/(S G)`` guarded by ``den_min``.
     """
-    f0, f1, f2, g0, g1, g2 = affine_terms(x, cp[SMC_MODEL:SMC_LEN])
+    f0, f1, f2, g0, g1, g2 = affine_terms(x, cp[SMC_MODEL:SMC_MODEL + 10])
     s = 0.0
     for i in range(6):
         s += cp[SMC_S + i] * (x[i] - cp[SMC_XREF + i])

@@ -165,18 +165,12 @@ def _check_settings(t_final, dt, substeps, u_max, track_limit) -> int:
     return n
 
 
-def _rk4_step(x, u, P, h, k1, k2, k3, k4, tmp):
-    kernels.state_derivative(x, u, P, k1)
-    np.multiply(k1, 0.5 * h, out=tmp)
-    tmp += x
-    kernels.state_derivative(tmp, u, P, k2)
-    np.multiply(k2, 0.5 * h, out=tmp)
-    tmp += x
-    kernels.state_derivative(tmp, u, P, k3)
-    np.multiply(k3, h, out=tmp)
-    tmp += x
-    kernels.state_derivative(tmp, u, P, k4)
-    return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+def _rk4_step(x, u, P, h, k1=None, k2=None, k3=None, k4=None, tmp=None):
+    """One RK4 step (:func:`dipc.kernels.rk4_step`, shared with the engine) as an array.
+
+    ``k1 .. tmp`` are accepted for backward compatibility and unused.
+    """
+    return np.array(kernels.rk4_step(x, u, P, h))
 
 
 def simulate(

@@ -94,8 +94,10 @@ class DBSMC(ControllerBase):
     def _pack(self) -> np.ndarray:
         head = [self.yd0, self.yd1, self.yd2, self.c0, self.c1, self.c2, self.c3, self.C,
                 self.Delta, self.Dz1, self.Dz2, self.zu1, self.zu2, self.g2_min]
-        out = np.concatenate([np.array(head, dtype=np.float64), self.model.as_array()])
-        assert out.size == kernels.DB_LEN
+        recip = [1.0 / self.Dz1, 1.0 / self.Dz2, 1.0 / self.Delta if self.Delta > 0 else 0.0]
+        out = np.concatenate([np.array(head, dtype=np.float64), self.model.as_array(), np.array(recip)])
+        if out.size != kernels.DB_LEN:  # pragma: no cover - layout guard
+            raise RuntimeError("DB-SMC packed layout out of date")
         return out
 
     def signals(self, x) -> dict[str, float]:
@@ -103,7 +105,7 @@ class DBSMC(ControllerBase):
         x = np.asarray(x, dtype=np.float64)
         names = ("e0", "e1", "e2", "s0", "z_D1", "s_d1", "z_D2", "s_d2")
         out = dict(zip(names, (float(v) for v in kernels.dbsmc_signals(x, self._packed))))
-        out["g2"] = float(kernels.affine_terms(x, self._packed[kernels.DB_MODEL:])[5])
+        out["g2"] = float(kernels.affine_terms(x, self._packed[kernels.DB_MODEL:kernels.DB_MODEL + 10])[5])
         return out
 
     def surface_gradient(self) -> np.ndarray:

@@ -1,0 +1,64 @@
+"""The integrator step's trigonometric shortcut and the kernels' algebraic forms, against the plain forms."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import dipc
+from dipc import kernels
+
+P = dipc.DIPCParams().as_array()
+
+
+@pytest.mark.parametrize("d", [0.0, 1e-9, -3e-4, 1e-3, 0.0499, -0.0501, 0.3, -2.0])
+def test_shift_sincos_matches_libm(d):
+    for a in np.linspace(-3.0, 3.0, 13):
+        s, c = kernels.shift_sincos(math.sin(a), math.cos(a), d)
+        assert s == pytest.approx(math.sin(a + d), abs=4e-16)
+        assert c == pytest.approx(math.cos(a + d), abs=4e-16)
+
+
+def _textbook_rk4(x, u, h):
+    f = lambda y: np.array(kernels.derivative(y, u, P))  # noqa: E731  (libm trig at every stage)
+    k1 = f(x)
+    k2 = f(x + 0.5 * h * k1)
+    k3 = f(x + 0.5 * h * k2)
+    k4 = f(x + h * k3)
+    return x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+@pytest.mark.parametrize("h", [1e-4, 1e-3, 1e-2, 0.05])
+def test_rk4_step_equals_textbook_step(h, rng):
+    for _ in range(50):
+        x = rng.uniform([-1, -2, -1.5, -30, -1.5, -30], [1, 2, 1.5, 30, 1.5, 30])  # fast spins hit every branch
+        u = rng.uniform(-50, 50)
+        ours = np.array(kernels.rk4_step(x, u, P, h))
+        ref = _textbook_rk4(x, u, h)
+        np.testing.assert_allclose(ours, ref, rtol=1e-13, atol=1e-13 * (1 + np.abs(ref).max()))
+
+
+def test_derivative_single_solve_equals_affine_form(rng):
+    for _ in range(100):
+        x = rng.uniform(-2, 2, 6)
+        u = rng.uniform(-30, 30)
+        f0, f1, f2, g0, g1, g2 = kernels.affine_terms(x, P)
+        d = kernels.derivative(x, u, P)
+        np.testing.assert_allclose([d[1], d[3], d[5]], [f0 + g0 * u, f1 + g1 * u, f2 + g2 * u], rtol=1e-12, atol=1e-12)
+
+
+def test_dbsmc_one_division_form_equals_plain_form(rng):
+    """u = (w det - n_f)/n_g is (1/g2)(w - f2) (eq. 25) to rounding, guard inactive and active."""
+    for Delta in (5.0, 0.0):
+        c = dipc.DBSMC(Delta=Delta)
+        for _ in range(200):
+            x = rng.uniform([-1, -1, -0.45, -2, -0.45, -2], [1, 1, 0.45, 2, 0.45, 2])
+            s = c.signals(x)
+            f, g = dipc.affine_terms(x, c.model)
+            sw = np.clip(s["s_d2"] / Delta, -1, 1) if Delta > 0 else np.sign(s["s_d2"])
+            w = -s["e2"] - c.c2 * x[5] - c.c3 * s["s_d2"] - c.C * sw
+            g2 = g[2] if abs(g[2]) >= c.g2_min else math.copysign(c.g2_min, g[2])
+            plain = (w - f[2]) / g2
+            assert c(0.0, x) == pytest.approx(plain, rel=1e-10, abs=1e-10)
