@@ -180,9 +180,9 @@ def rk4_step(x, u, P, h, k1, k2, k3, k4, tmp, out):
 
 @_jit(inline="always")
 def _failure(x, track_limit):
-    for i in range(6):
-        if not math.isfinite(x[i]):
-            return 3
+    # a sum of finite doubles of this size is finite; any NaN or inf makes it non-finite
+    if not math.isfinite(x[0] + x[1] + x[2] + x[3] + x[4] + x[5]):
+        return 3
     if abs(x[2]) > _FALL or abs(x[4]) > _FALL:
         return 1
     if track_limit > 0.0 and abs(x[0]) > track_limit:
@@ -296,6 +296,71 @@ NSUMMARY = len(SUMMARY_FIELDS)
 _M0 = 9  # first metric column
 
 
+@_jit(inline="always")
+def _acc_init(y0):
+    """Accumulators ``(sum|y|, sum y^2, sum k|y|, max y, min y, sigma, last k outside the band, y_0)``."""
+    return 0.0, 0.0, 0.0, -np.inf, np.inf, 0.0, -1, y0
+
+
+@_jit(inline="always")
+def _acc_update(A, y, k, band):
+    """Fold sample ``k`` of a signal into its accumulators (NaN propagates into max/min)."""
+    s_abs, s_sq, s_kabs, y_max, y_min, sigma, last_out, y0 = A
+    a = abs(y)
+    if y > y_max or y != y:
+        y_max = y
+    if y < y_min or y != y:
+        y_min = y
+    if sigma == 0.0 and y != 0.0:
+        sigma = kernels.sign(y)
+    if a > band:
+        last_out = k
+    return s_abs + a, s_sq + y * y, s_kabs + k * a, y_max, y_min, sigma, last_out, y0
+
+
+@_jit(inline="always")
+def _acc_write(A, y_last, K, dt, summ, o):
+    """The metrics of docs/metrics.md from the accumulators of samples ``0 .. K``.
+
+    IAE, ISE and ITAE sum ``k = 0 .. K-1`` with widths ``dt``; the peak, overshoot and undershoot
+    follow from the extremes and ``sigma`` (the sign of the first non-zero sample).
+    """
+    s_abs, s_sq, s_kabs, y_max, y_min, sigma, last_out, y0 = A
+    span = y_max - y_min
+    if span > 0.0:
+        summ[o] = (s_abs / (K + 1)) / span
+        summ[o + 1] = math.sqrt(s_sq / (K + 1)) / span
+    elif y_max == 0.0 and y_min == 0.0:
+        summ[o] = 0.0
+        summ[o + 1] = 0.0
+    else:
+        summ[o] = np.nan
+        summ[o + 1] = np.nan
+    a_last = abs(y_last)
+    summ[o + 2] = (s_abs - a_last) * dt
+    summ[o + 3] = (s_sq - y_last * y_last) * dt
+    summ[o + 4] = (s_kabs - K * a_last) * dt * dt
+    peak = max(y_max, -y_min)
+    if y_max != y_max or y_min != y_min:
+        peak = np.nan
+    summ[o + 5] = peak
+    if sigma > 0.0:
+        summ[o + 6] = max(0.0, -y_min)
+        summ[o + 7] = max(0.0, y_max - y0)
+    elif sigma < 0.0:
+        summ[o + 6] = max(0.0, y_max)
+        summ[o + 7] = max(0.0, y0 - y_min)
+    else:
+        summ[o + 6] = 0.0
+        summ[o + 7] = 0.0
+    if last_out < 0:
+        summ[o + 8] = 0.0
+    elif last_out == K:
+        summ[o + 8] = np.nan
+    else:
+        summ[o + 8] = (last_out + 1) * dt
+
+
 @_jit()
 def _run(kind, cp, x0, P, n, dt, substeps, d_row, dp, seed, u_max, track_limit, bands, dec, xs, us, ucs, summ):
     """The ZOH closed loop of one run (semantics of ``dipc.simulate._simulate_numpy``).
@@ -312,21 +377,10 @@ def _run(kind, cp, x0, P, n, dt, substeps, d_row, dp, seed, u_max, track_limit, 
     rec_uc = ucs.shape[0] > 0
     do_sum = summ.shape[0] > 0
     has_d = d_row.shape[0] > 0
-    # metric accumulators (signals x0, phi1, phi2 = state 0, 2, 4)
-    s_abs = np.zeros(3)
-    s_sq = np.zeros(3)
-    s_iae = np.zeros(3)
-    s_ise = np.zeros(3)
-    s_itae = np.zeros(3)
-    y_max = np.full(3, -np.inf)
-    y_min = np.full(3, np.inf)
-    y_peak = np.zeros(3)
-    sigma = np.zeros(3)
-    y_first = np.zeros(3)
-    over = np.zeros(3)
-    under = np.zeros(3)
-    last_out = np.full(3, -1)
-    y_prev = np.zeros(3)
+    # metric accumulators of the signals x0, phi1, phi2 (states 0, 2, 4), see _acc_update
+    A0 = _acc_init(x[0])
+    A1 = _acc_init(x[2])
+    A2 = _acc_init(x[4])
     u_peak = 0.0
     u_eff = 0.0
     u_tv = 0.0
@@ -343,39 +397,9 @@ def _run(kind, cp, x0, P, n, dt, substeps, d_row, dp, seed, u_max, track_limit, 
             for i in range(6):
                 xs[r, i] = x[i]
         if do_sum:
-            tk = k * dt
-            if k > 0:
-                w = tk - (k - 1) * dt
-                tp = (k - 1) * dt
-                for j in range(3):
-                    a = abs(y_prev[j])
-                    s_iae[j] += a * w
-                    s_ise[j] += y_prev[j] * y_prev[j] * w
-                    s_itae[j] += tp * a * w
-            for j in range(3):
-                y = x[2 * j]
-                a = abs(y)
-                s_abs[j] += a
-                s_sq[j] += y * y
-                if y > y_max[j] or y != y:
-                    y_max[j] = y
-                if y < y_min[j] or y != y:
-                    y_min[j] = y
-                if a > y_peak[j] or a != a:
-                    y_peak[j] = a
-                if k == 0:
-                    y_first[j] = y
-                if sigma[j] == 0.0 and y != 0.0:
-                    sigma[j] = kernels.sign(y)
-                v = -sigma[j] * y
-                if v > over[j]:
-                    over[j] = v
-                v = sigma[j] * y
-                if v > under[j]:
-                    under[j] = v
-                if a > bands[j]:
-                    last_out[j] = k
-                y_prev[j] = y
+            A0 = _acc_update(A0, x[0], k, bands[0])
+            A1 = _acc_update(A1, x[2], k, bands[1])
+            A2 = _acc_update(A2, x[4], k, bands[2])
         # ---- failure check of x_k (x_0 included)
         code = _failure(x, track_limit)
         if code != 0:
@@ -387,7 +411,12 @@ def _run(kind, cp, x0, P, n, dt, substeps, d_row, dp, seed, u_max, track_limit, 
         if k == n:
             break
         # ---- control over [t_k, t_k+1)
-        uc = kernels.control_law(kind, cp, x)
+        # sin/cos of the angles at x_k, shared by the control law and the first RK4 step
+        s1 = math.sin(x[2])
+        c1 = math.cos(x[2])
+        s2 = math.sin(x[4])
+        c2 = math.cos(x[4])
+        uc = kernels.control_law_t(kind, cp, x, s1, c1, s2, c2)
         ua = _saturate(uc, u_max)
         if has_d:
             ua += d_row[k]
@@ -402,12 +431,13 @@ def _run(kind, cp, x0, P, n, dt, substeps, d_row, dp, seed, u_max, track_limit, 
             a = abs(ua)
             if a > u_peak or a != a:
                 u_peak = a
-            u_eff += ua * ua * ((k + 1) * dt - k * dt)
+            u_eff += ua * ua * dt
             u_prev = ua
         if not math.isfinite(ua):
             x = (np.nan, np.nan, np.nan, np.nan, np.nan, np.nan)
             continue  # recorded and measured as sample k+1, then fails (code 3)
-        for _ in range(substeps):
+        x = kernels.rk4_step_t(x, ua, P, h, s1, c1, s2, c2)
+        for _ in range(substeps - 1):
             x = _rk4(x, ua, P, h)
 
     # ---- the entry at k_last: the held force on failure, the final command otherwise
@@ -442,32 +472,9 @@ def _run(kind, cp, x0, P, n, dt, substeps, d_row, dp, seed, u_max, track_limit, 
         summ[2] = K * dt
         for i in range(6):
             summ[3 + i] = x[i]
-        for j in range(3):
-            o = _M0 + j * 9
-            span = y_max[j] - y_min[j]
-            mean_abs = s_abs[j] / (K + 1)
-            rms = math.sqrt(s_sq[j] / (K + 1))
-            if span > 0.0:
-                summ[o] = mean_abs / span
-                summ[o + 1] = rms / span
-            elif y_max[j] == 0.0 and y_min[j] == 0.0:
-                summ[o] = 0.0
-                summ[o + 1] = 0.0
-            else:
-                summ[o] = np.nan
-                summ[o + 1] = np.nan
-            summ[o + 2] = s_iae[j]
-            summ[o + 3] = s_ise[j]
-            summ[o + 4] = s_itae[j]
-            summ[o + 5] = y_peak[j]
-            summ[o + 6] = over[j] if sigma[j] != 0.0 else 0.0
-            summ[o + 7] = max(0.0, under[j] - sigma[j] * y_first[j]) if sigma[j] != 0.0 else 0.0
-            if last_out[j] < 0:
-                summ[o + 8] = 0.0
-            elif last_out[j] == K:
-                summ[o + 8] = np.nan
-            else:
-                summ[o + 8] = (last_out[j] + 1) * dt
+        _acc_write(A0, x[0], K, dt, summ, _M0)
+        _acc_write(A1, x[2], K, dt, summ, _M0 + 9)
+        _acc_write(A2, x[4], K, dt, summ, _M0 + 18)
         o = _M0 + 27
         if K == 0:
             summ[o] = 0.0

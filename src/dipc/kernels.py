@@ -204,10 +204,16 @@ def state_derivative(x, u, P, out):
 def shift_sincos(s, c, d):
     """``(sin(a + d), cos(a + d))`` from ``s = sin a``, ``c = cos a`` (angle-sum identities).
 
-    For ``|d| < 0.05`` rad ``sin d`` and ``cos d`` come from their Taylor series to ``d^11`` and
-    ``d^10`` (truncation below 1e-21, far under rounding); larger ``d`` calls libm.
+    For ``|d| < 2e-3`` rad ``sin d`` and ``cos d`` come from their Taylor series to ``d^5`` and
+    ``d^6`` (truncation below 1e-21), for ``|d| < 0.05`` to ``d^9`` and ``d^10`` (below 1e-21
+    again), far under rounding; larger ``d`` calls libm.
     """
-    if abs(d) < 0.05:
+    ad = abs(d)
+    if ad < 2e-3:
+        d2 = d * d
+        sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0)))
+        cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0)))
+    elif ad < 0.05:
         d2 = d * d
         sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 * (1.0 / 362880.0)))))
         cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 * (1.0 / 40320.0 - d2 * (1.0 / 3628800.0)))))
@@ -231,11 +237,13 @@ def rk4_step(x, u, P, h):
     by :func:`shift_sincos` (the stage offsets are small), so a step calls libm four times
     instead of sixteen; the result equals the textbook step to rounding (tested).
     """
+    return rk4_step_t(x, u, P, h, math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4]))
+
+
+@register_jitable
+def rk4_step_t(x, u, P, h, s1, c1, s2, c2):
+    """:func:`rk4_step` with ``sin``/``cos`` of ``phi1 = x[2]`` and ``phi2 = x[4]`` given."""
     hh = 0.5 * h
-    s1 = math.sin(x[2])
-    c1 = math.cos(x[2])
-    s2 = math.sin(x[4])
-    c2 = math.cos(x[4])
     k1 = _derivative_at(x, u, P, s1, c1, s2, c2)
     t = (x[0] + hh * k1[0], x[1] + hh * k1[1], x[2] + hh * k1[2], x[3] + hh * k1[3], x[4] + hh * k1[4],
          x[5] + hh * k1[5])
@@ -351,6 +359,12 @@ def dbsmc_signals(x, cp):
 
 @register_jitable
 def dbsmc_law(x, cp):
+    """The DB-SMC control force of eq. (25) [N]; see :func:`dbsmc_law_t`."""
+    return dbsmc_law_t(x, cp, math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4]))
+
+
+@register_jitable
+def dbsmc_law_t(x, cp, s1, c1, s2, c2):
     """The DB-SMC control force of eq. (25) [N].
 
     ``cp`` layout: ``yd0, yd1, yd2, c0, c1, c2, c3, C, Delta, Dz1, Dz2, zu1, zu2, g2_min``, the
@@ -365,8 +379,7 @@ def dbsmc_law(x, cp):
     """
     e0, e1, e2, s0, z1, sd1, z2, sd2 = dbsmc_signals(x, cp)
     Pm = cp[DB_MODEL:DB_MODEL + 10]
-    s1, c1, s2, c2, s12, c12 = trig(x[2], x[4])
-    el = _eliminate(x, Pm, s1, c1, s2, c2, s12, c12)
+    el = _eliminate(x, Pm, s1, c1, s2, c2, s1 * c2 - c1 * s2, c1 * c2 + s1 * s2)
     nf1, nf2 = _numerators(el, el[9], el[10], el[11])
     ng1, ng2 = _numerators(el, 1.0, 0.0, 0.0)
     det = el[12]
@@ -402,12 +415,19 @@ SMC_LEN = SMC_MODEL + 10
 
 @register_jitable
 def smc_law(x, cp):
+    """Classical SMC (see :func:`smc_law_t`)."""
+    return smc_law_t(x, cp, math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4]))
+
+
+@register_jitable
+def smc_law_t(x, cp, s1, c1, s2, c2):
     """Classical SMC on one linear surface ``s = S (x - x_ref)``.
 
     ``s_dot = S F(x) + (S G(x)) u``; the law makes ``s_dot = -lam s - eta sat(s / phi)``:
     ``u = -(S F + lam s + eta sat(s/phi)) / (S G)``, with ``1/(S G)`` guarded by ``den_min``.
     """
-    f0, f1, f2, g0, g1, g2 = affine_terms(x, cp[SMC_MODEL:SMC_MODEL + 10])
+    f0, f1, f2, g0, g1, g2 = affine_terms_t(x, cp[SMC_MODEL:SMC_MODEL + 10], s1, c1, s2, c2,
+                                            s1 * c2 - c1 * s2, c1 * c2 + s1 * s2)
     s = 0.0
     for i in range(6):
         s += cp[SMC_S + i] * (x[i] - cp[SMC_XREF + i])
@@ -420,10 +440,17 @@ def smc_law(x, cp):
 @register_jitable
 def control_law(kind, cp, x):
     """Dispatch on the controller kind (``KIND_*``)."""
+    return control_law_t(kind, cp, x, math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4]))
+
+
+@register_jitable
+def control_law_t(kind, cp, x, s1, c1, s2, c2):
+    """:func:`control_law` with ``sin``/``cos`` of the two angles given (shared with the RK4 step)."""
     if kind == KIND_LQR:
         return lqr_law(x, cp)
     if kind == KIND_DBSMC:
-        return dbsmc_law(x, cp)
+        return dbsmc_law_t(x, cp, s1, c1, s2, c2)
     if kind == KIND_SMC:
-        return smc_law(x, cp)
+        return smc_law_t(x, cp, s1, c1, s2, c2)
     return 0.0
+
