@@ -440,7 +440,13 @@ def smc_law_t(x, cp, s1, c1, s2, c2):
 @register_jitable
 def control_law(kind, cp, x):
     """Dispatch on the controller kind (``KIND_*``)."""
-    return control_law_t(kind, cp, x, math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4]))
+    if kind == KIND_LQR:
+        return lqr_law(x, cp)
+    if kind == KIND_DBSMC:
+        return dbsmc_law(x, cp)
+    if kind == KIND_SMC:
+        return smc_law(x, cp)
+    return 0.0
 
 
 @register_jitable
