@@ -22,7 +22,6 @@ from typing import Any, Callable
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.integrate import solve_ivp
 
 from . import kernels
 from .model import STATE_NAMES, as_state
@@ -347,6 +346,8 @@ def simulate_reference(
     t : ndarray, shape (n+1,)
     x : ndarray, shape (n+1, 6)
     """
+    from scipy.integrate import solve_ivp  # noqa: PLC0415  (kept out of `import dipc`)
+
     from .model import dynamics
 
     params = DIPCParams() if params is None else params

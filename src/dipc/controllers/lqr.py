@@ -6,7 +6,6 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
-from scipy.linalg import solve_continuous_are
 
 from .. import kernels, model as _model
 from .base import ControllerBase, ParamSpec, check_finite, check_positive
@@ -54,6 +53,8 @@ def lqr_design(A, B, Q, R) -> LQRDesign:
     >>> float(d.K[0, 0])
     2.0
     """
+    from scipy.linalg import solve_continuous_are  # noqa: PLC0415  (kept out of `import dipc`)
+
     A = np.atleast_2d(np.asarray(A, dtype=np.float64))
     B = np.atleast_2d(np.asarray(B, dtype=np.float64))
     Q = np.atleast_2d(np.asarray(Q, dtype=np.float64))
