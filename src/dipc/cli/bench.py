@@ -58,8 +58,8 @@ def register(sub) -> None:
                     "trajectory-steps per second and ratios, and each controller's cost per evaluation.",
         epilog="Example: dipc bench --json bench.json",
     )
-    p.add_argument("--repeats", type=positive_int, default=3,
-                   help="timed repeats of compiled-batch; compiled runs 5 x max(5, this) (default 3)")
+    p.add_argument("--repeats", type=positive_int, default=5,
+                   help="timed repeats of compiled-batch; compiled runs 5 x max(5, this) (default 5)")
     p.add_argument("--slow-repeats", type=positive_int, default=3,
                    help="timed repeats of python-control, solve_ivp and numpy (default 3)")
     p.add_argument("--n-batch", type=positive_int, default=10_000, help="trajectories in the batch (default 10000)")
