@@ -193,7 +193,7 @@ def test_affine_in_u(rng, make_params, make_state):
             np.testing.assert_allclose(dipc.dynamics(x, u, p)[[1, 3, 5]], f + g * u, rtol=1e-12, atol=1e-12)
 
 
-def test_kernels_cholesky_matches_lapack(rng, make_params, make_state):
+def test_kernels_elimination_matches_lapack(rng, make_params, make_state):
     for _ in range(N):
         p = make_params(rng)
         x = make_state(rng)
