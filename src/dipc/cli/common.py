@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Callable
 
 __all__ = ["CLIError", "Parser", "parse_assignments", "atomic_write", "check_output_path", "finite_float",
-           "positive_float", "positive_int", "progress"]
+           "positive_float", "positive_int", "nonnegative_int", "progress"]
 
 EXIT_USAGE = 2
 
@@ -58,14 +58,22 @@ def positive_float(text: str) -> float:
     return v
 
 
-def positive_int(text: str) -> int:
+def _int_at_least(text: str, low: int, what: str) -> int:
     try:
         v = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected a {what} integer, got {text!r}") from None
+    if v < low:
+        raise argparse.ArgumentTypeError(f"expected a {what} integer, got {text!r}")
     return v
+
+
+def positive_int(text: str) -> int:
+    return _int_at_least(text, 1, "positive")
+
+
+def nonnegative_int(text: str) -> int:
+    return _int_at_least(text, 0, "non-negative")
 
 
 def check_output_path(path: str | os.PathLike, option: str = "--output", suffixes: tuple[str, ...] | None = None) -> Path:

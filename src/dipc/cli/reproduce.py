@@ -8,17 +8,7 @@ import sys
 import time
 from pathlib import Path
 
-from .common import CLIError
-
-
-def _seed(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
-    return v
+from .common import CLIError, nonnegative_int
 
 
 def register(sub) -> None:
@@ -28,11 +18,11 @@ def register(sub) -> None:
                     "conditions, actuator disturbance, Table 2 with its sensitivity) and write, in one folder, the "
                     "figures (fig03_cart.png ... fig15_dist_phi2.png), metrics.csv, table2.csv/.md, claims.md and "
                     "report.md/report.html.  See docs/reproduction.md.",
-        epilog="Example: dipc reproduce --out results   (about 30 s; --quick takes a few seconds)",
+        epilog="Example: dipc reproduce --out results   (a few seconds once the compile cache exists)",
     )
     p.add_argument("--out", default="results", metavar="DIR", help="output folder, created if missing (default results/)")
     p.add_argument("--quick", action="store_true", help="short horizon and reduced case sets (for tests)")
-    p.add_argument("--seed", type=_seed, default=0, help="seed of the random disturbance (default 0)")
+    p.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the random disturbance (default 0)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.set_defaults(handler=run)
 
