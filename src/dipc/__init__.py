@@ -33,4 +33,15 @@ __all__ = [
     "mass_matrix", "coriolis_matrix", "gravity_vector", "input_matrix", "accelerations", "affine_terms",
     "energy", "linearize", "STATE_NAMES", "STATE_UNITS", "UPRIGHT",
     "CONTROLLERS", "DBSMC", "LQR", "SMC", "NoControl", "lqr_design", "make_controller",
+    "simulate_batch", "BatchResult", "KernelDisturbance",
 ]
+
+_LAZY = {"simulate_batch", "BatchResult", "KernelDisturbance"}  # dipc.batch loads the compiled engine
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        from . import batch
+
+        return getattr(batch, name)
+    raise AttributeError(f"module 'dipc' has no attribute {name!r}")
