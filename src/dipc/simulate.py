@@ -292,7 +292,6 @@ def _simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limi
     ucs = np.empty(n + 1)
     xs[0] = x
     h = dt / substeps
-    k1, k2, k3, k4, tmp = (np.empty(6) for _ in range(5))
     code = _code(x, track_limit)
     if code:
         us[0] = ucs[0] = 0.0
@@ -310,7 +309,7 @@ def _simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limi
             ucs[k + 1] = uc
             return xs, us, ucs, 3, k + 1
         for _ in range(substeps):
-            x = _rk4_step(x, ua, P, h, k1, k2, k3, k4, tmp)
+            x = _rk4_step(x, ua, P, h)
         xs[k + 1] = x
         code = _code(x, track_limit)
         if code:
