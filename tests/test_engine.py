@@ -60,9 +60,8 @@ def test_rk4_step_bitwise_equal_to_numpy_step():
     for _ in range(20):
         x = rng.normal(0, 1, 6)
         u = float(rng.normal(0, 10))
-        bufs = [np.empty(6) for _ in range(5)]
-        ref = _rk4_step(x, u, P, 1e-3, *bufs)
-        out = engine.rk4_step(x, u, P, 1e-3, *[np.empty(6) for _ in range(5)], np.empty(6))
+        ref = _rk4_step(x, u, P, 1e-3)
+        out = engine.rk4_step(x, u, P, 1e-3, np.empty(6))
         np.testing.assert_array_equal(out, ref)
 
 
@@ -151,8 +150,8 @@ from dipc import engine
 from dipc.simulate import _rk4_step
 P = dipc.DIPCParams().as_array()
 x = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
-a = engine.rk4_step(x, 1.5, P, 1e-2, *[np.empty(6) for _ in range(6)])
-b = _rk4_step(x, 1.5, P, 1e-2, *[np.empty(6) for _ in range(5)])
+a = engine.rk4_step(x, 1.5, P, 1e-2, np.empty(6))
+b = _rk4_step(x, 1.5, P, 1e-2)
 print(repr(float(np.max(np.abs(a - b)))), engine.SOURCE_KEY)
 """
 

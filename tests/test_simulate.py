@@ -23,14 +23,13 @@ HANGING = np.array([0.0, 0.2, math.pi - 0.5, 0.5, math.pi + 0.4, -0.4])
 def _integrate(x, u, P, h, n, path):
     """n fixed RK4 steps of the plant alone (no fall check), via the numpy or the compiled step."""
     x = np.array(x, dtype=np.float64)
-    k = [np.empty(6) for _ in range(5)]
     out = np.empty(6)
     for _ in range(n):
         if path == "compiled":
-            engine.rk4_step(x, u, P, h, *k, out)
+            engine.rk4_step(x, u, P, h, out)
             x = out.copy()
         else:
-            x = _rk4_step(x, u, P, h, *k)
+            x = _rk4_step(x, u, P, h)
     return x
 
 

@@ -56,7 +56,6 @@ __all__ = ["supports", "simulate_one", "rk4_step", "controller_spec", "cache_inf
            "DIST_FIELDS", "DIST_LEN", "SUMMARY_FIELDS", "SIGNAL_METRICS", "FORCE_METRICS", "metric_names",
            "disturbance_series", "splitmix64", "run_batch", "law_cost"]
 
-_FALL = math.pi / 2
 _HERE = Path(__file__).resolve().parent
 #: Sources whose code is compiled into this module's functions (the cache key covers them).
 CACHED_SOURCES = ("kernels.py", "engine.py")
@@ -167,43 +166,18 @@ def _rk4(x, u, P, h):
 
 
 @_jit()
-def rk4_step(x, u, P, h, k1, k2, k3, k4, tmp, out):
-    """Array interface of one RK4 step: writes ``x(t + h)`` into ``out`` (and returns it).
-
-    ``k1 .. k4, tmp`` are accepted for compatibility and left untouched.
-    """
+def rk4_step(x, u, P, h, out):
+    """Array interface of one RK4 step: writes ``x(t + h)`` into ``out`` (and returns it)."""
     r = _rk4((x[0], x[1], x[2], x[3], x[4], x[5]), u, P, h)
     for i in range(6):
         out[i] = r[i]
     return out
 
 
-@_jit(inline="always")
-def _failure(x, track_limit):
-    # a sum of finite doubles of this size is finite; any NaN or inf makes it non-finite
-    if not math.isfinite(x[0] + x[1] + x[2] + x[3] + x[4] + x[5]):
-        return 3
-    if abs(x[2]) > _FALL or abs(x[4]) > _FALL:
-        return 1
-    if track_limit > 0.0 and abs(x[0]) > track_limit:
-        return 2
-    return 0
-
-
 @_jit()
 def failure_code(x, track_limit):
-    """0 ok, 1 a pendulum beyond pi/2, 2 cart beyond ``track_limit`` (<= 0: none), 3 non-finite."""
-    return _failure((x[0], x[1], x[2], x[3], x[4], x[5]), track_limit)
-
-
-@_jit(inline="always")
-def _saturate(u, u_max):
-    if u_max > 0.0:
-        if u > u_max:
-            return u_max
-        if u < -u_max:
-            return -u_max
-    return u
+    """:func:`dipc.kernels.failure_code` of an array state."""
+    return kernels.failure_code((x[0], x[1], x[2], x[3], x[4], x[5]), track_limit)
 
 
 # ------------------------------------------------------------------------------------------
@@ -401,7 +375,7 @@ def _run(kind, cp, x0, P, n, dt, substeps, d_row, dp, seed, u_max, track_limit, 
             A1 = _acc_update(A1, x[2], k, bands[1])
             A2 = _acc_update(A2, x[4], k, bands[2])
         # ---- failure check of x_k (x_0 included)
-        code = _failure(x, track_limit)
+        code = kernels.failure_code(x, track_limit)
         if code != 0:
             k_last = k
             if k == 0:
@@ -417,7 +391,7 @@ def _run(kind, cp, x0, P, n, dt, substeps, d_row, dp, seed, u_max, track_limit, 
         s2 = math.sin(x[4])
         c2 = math.cos(x[4])
         uc = kernels.control_law_t(kind, cp, x, s1, c1, s2, c2)
-        ua = _saturate(uc, u_max)
+        ua = kernels.saturate(uc, u_max)
         if has_d:
             ua += d_row[k]
         ua += _disturbance(dp, seed, k, dt)
@@ -443,7 +417,7 @@ def _run(kind, cp, x0, P, n, dt, substeps, d_row, dp, seed, u_max, track_limit, 
     # ---- the entry at k_last: the held force on failure, the final command otherwise
     if code == 0:
         uc = kernels.control_law(kind, cp, x)
-        ua = _saturate(uc, u_max)
+        ua = kernels.saturate(uc, u_max)
         if n > 0:
             if has_d:
                 ua += d_row[n - 1]

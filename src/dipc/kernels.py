@@ -269,6 +269,35 @@ def rk4_step_t(x, u, P, h, s1, c1, s2, c2):
             x[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]))
 
 
+#: A pendulum beyond this angle from upright [rad] counts as fallen.
+FALL_ANGLE = math.pi / 2
+
+
+@register_jitable
+def failure_code(x, track_limit):
+    """The simulator's failure check of a state: 0 ok, 1 a pendulum beyond ``FALL_ANGLE``,
+    2 the cart beyond ``track_limit`` (``<= 0``: no track limit), 3 non-finite."""
+    # a sum of finite doubles of this size is finite; any NaN or inf makes it non-finite
+    if not math.isfinite(x[0] + x[1] + x[2] + x[3] + x[4] + x[5]):
+        return 3
+    if abs(x[2]) > FALL_ANGLE or abs(x[4]) > FALL_ANGLE:
+        return 1
+    if track_limit > 0.0 and abs(x[0]) > track_limit:
+        return 2
+    return 0
+
+
+@register_jitable
+def saturate(u, u_max):
+    """``u`` clipped to ``[-u_max, u_max]``; ``u_max <= 0`` means no saturation."""
+    if u_max > 0.0:
+        if u > u_max:
+            return u_max
+        if u < -u_max:
+            return -u_max
+    return u
+
+
 @register_jitable
 def energy(x, P):
     """Total mechanical energy ``T + V`` [J]; ``V = 0`` with both pivots' heights as reference."""

@@ -34,7 +34,7 @@ STATUS_OK = "ok"
 STATUS_FELL = "fell"
 STATUS_DIVERGED = "diverged"
 #: A pendulum beyond this angle from upright [rad] counts as fallen.
-FALL_ANGLE = math.pi / 2
+FALL_ANGLE = kernels.FALL_ANGLE
 
 
 @dataclass(frozen=True)
@@ -164,11 +164,8 @@ def _check_settings(t_final, dt, substeps, u_max, track_limit) -> int:
     return n
 
 
-def _rk4_step(x, u, P, h, k1=None, k2=None, k3=None, k4=None, tmp=None):
-    """One RK4 step (:func:`dipc.kernels.rk4_step`, shared with the engine) as an array.
-
-    ``k1 .. tmp`` are accepted for backward compatibility and unused.
-    """
+def _rk4_step(x, u, P, h):
+    """One RK4 step (:func:`dipc.kernels.rk4_step`, shared with the engine) as an array."""
     return np.array(kernels.rk4_step(x, u, P, h))
 
 
@@ -275,13 +272,8 @@ _STATUS_OF_CODE = {
 
 
 def _code(x, track_limit) -> int:
-    if not np.all(np.isfinite(x)):
-        return 3
-    if abs(x[2]) > FALL_ANGLE or abs(x[4]) > FALL_ANGLE:
-        return 1
-    if track_limit is not None and abs(x[0]) > track_limit:
-        return 2
-    return 0
+    """:func:`dipc.kernels.failure_code`, shared with the engine."""
+    return kernels.failure_code(x, -1.0 if track_limit is None else track_limit)
 
 
 def _simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limit):
@@ -299,8 +291,7 @@ def _simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limi
     for k in range(n):
         tk = k * dt
         uc = 0.0 if controller is None else float(controller(tk, x.copy()))
-        ua = uc if u_max is None else min(max(uc, -u_max), u_max)
-        ua += d[k]
+        ua = kernels.saturate(uc, -1.0 if u_max is None else u_max) + d[k]
         ucs[k] = uc
         us[k] = ua
         if not math.isfinite(ua):
@@ -317,7 +308,7 @@ def _simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limi
             ucs[k + 1] = uc
             return xs, us, ucs, code, k + 1
     uc = 0.0 if controller is None else float(controller(n * dt, x.copy()))
-    ua = uc if u_max is None else min(max(uc, -u_max), u_max)
+    ua = kernels.saturate(uc, -1.0 if u_max is None else u_max)
     ucs[n] = uc
     us[n] = ua + (d[-1] if n > 0 else 0.0)
     return xs, us, ucs, 0, n
