@@ -182,3 +182,110 @@ def test_kernel_disturbance_validation():
         KernelDisturbance(noise_std=-1.0)
     with pytest.raises(ValueError, match="noise"):
         KernelDisturbance.from_profile("noise")
+
+
+# ------------------------------------------------------------------------------------------
+# lock-step lanes (summaries only) against one run at a time
+# ------------------------------------------------------------------------------------------
+
+
+def _summary_matrix(res):
+    return np.column_stack([res.code, res.k_last, res.x_final] + [res.metrics[k] for k in engine.metric_names()])
+
+
+def _mixed_batch(n=53, seed=5):
+    """A batch that exercises every branch of the lanes driver (n is not a multiple of LANES)."""
+    rng = np.random.default_rng(seed)
+    ctrls = [None, dipc.LQR(), dipc.DBSMC(), dipc.DBSMC(Delta=0.0), dipc.SMC()]
+    kinds, cps = stack_controllers([ctrls[i % len(ctrls)] for i in range(n)])
+    cps[7, :6] = np.nan  # an LQR with NaN gains: a NaN command, the run diverges
+    x0s = np.zeros((n, 6))
+    x0s[:, 2] = rng.uniform(-0.5, 0.5, n)
+    x0s[:, 4] = rng.uniform(-0.2, 0.2, n)
+    x0s[3, 2] = 2.0  # falls at sample 0
+    x0s[11, 3] = 120.0  # stage offsets beyond SHIFT_POLY_MAX: the step is redone exactly
+    x0s[12, 5] = -90.0
+    P = np.tile(dipc.DIPCParams().as_array(), (n, 1))
+    P[:, 1] *= rng.uniform(0.8, 1.2, n)
+    dist = [KernelDisturbance(noise_std=float(rng.uniform(0.0, 3.0)), sin_amp=1.0, sin_freq=0.5) for _ in range(n)]
+    return dict(controllers=(kinds, cps), x0s=x0s, params=P, disturbance=dist, seed=9,
+                u_max=rng.uniform(10.0, 40.0, n), track_limit=2.5)
+
+
+@pytest.mark.parametrize("substeps", [1, 2])
+def test_lanes_equal_one_run_at_a_time_bit_for_bit(substeps):
+    kw = _mixed_batch()
+    a = simulate_batch(t_final=1.2, dt=2e-3, substeps=substeps, **kw)
+    b = simulate_batch(t_final=1.2, dt=2e-3, substeps=substeps, lanes=1, **kw)
+    assert set(a.code.tolist()) == {0, 1, 3}  # ok, fell, diverged
+    np.testing.assert_array_equal(_summary_matrix(a), _summary_matrix(b))
+
+
+@pytest.mark.parametrize("lanes", [2, 5, 16, 64])
+def test_lanes_block_size_does_not_change_results(lanes):
+    kw = _mixed_batch(n=40, seed=2)
+    a = simulate_batch(t_final=0.5, lanes=lanes, **kw)
+    b = simulate_batch(t_final=0.5, lanes=1, **kw)
+    np.testing.assert_array_equal(_summary_matrix(a), _summary_matrix(b))
+
+
+def test_lanes_with_explicit_disturbance_rows_and_shared_inputs():
+    rng = np.random.default_rng(3)
+    d = rng.normal(0.0, 2.0, (20, 800))
+    x0s = _x0s(20)
+    a = simulate_batch(dipc.DBSMC(), x0s, t_final=0.8, disturbance=d, u_max=25.0)
+    b = simulate_batch(dipc.DBSMC(), x0s, t_final=0.8, disturbance=d, u_max=25.0, lanes=1)
+    np.testing.assert_array_equal(_summary_matrix(a), _summary_matrix(b))
+
+
+_ASM_PROBE = """
+import re, sys
+import numpy as np
+import dipc
+from dipc import engine
+kinds, cps = engine.controller_spec(dipc.DBSMC())
+x0 = np.array([0.0, 0.0, 0.26, 0.0, 0.1, 0.0])
+args = (0, 16, 2, np.array([kinds]), cps[None, :], x0[None, :], dipc.DIPCParams().as_array()[None, :], 100, 1e-3, 1,
+        np.empty((1, 0)), np.empty((1, 0)), np.zeros(1, np.uint64), np.full(1, -1.0), np.full(1, -1.0),
+        np.full(3, 0.01), np.empty((16, engine.NSUMMARY)))
+if len(sys.argv) > 1:
+    engine.LANES_INLINE_THRESHOLD = int(sys.argv[1])
+sig = engine.compile_inlined(engine._lanes_block, args)
+asm = engine._lanes_block.inspect_asm(sig)
+print(len(re.findall(r"\\bv?mulpd\\b", asm)), len(re.findall(r"\\bv?mulsd\\b", asm)))
+"""
+
+
+def _packed_multiplies(tmp_path, *argv):
+    """(packed, scalar) multiplications in the block kernel's assembly, compiled afresh (a cached
+    kernel has no assembly to show) in a subprocess with its own cache directory."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "DIPC_CACHE_DIR": str(tmp_path)}
+    out = subprocess.run([sys.executable, "-c", _ASM_PROBE, *argv], env=env, capture_output=True, text=True,
+                         check=True, timeout=600)
+    packed, scalar = map(int, out.stdout.split())
+    return packed, scalar
+
+
+def test_lanes_kernel_is_vectorised(tmp_path):
+    """The point of the lanes driver: LLVM turns the RK4 and law loops into packed (SIMD) code,
+    which needs the raised inlining threshold (with LLVM's default the loops stay scalar)."""
+    import platform
+
+    if platform.machine().lower() not in ("x86_64", "amd64"):
+        pytest.skip("the packed-instruction check reads x86 assembly")
+    packed, scalar = _packed_multiplies(tmp_path / "raised")
+    # the four RK4 stages and the law hold hundreds of multiplications; most must be packed
+    assert packed > 300, (packed, scalar)
+    packed_default, _ = _packed_multiplies(tmp_path / "default", "250")
+    assert packed_default < packed / 10, (packed_default, packed)
+
+
+def test_lanes_argument_checked():
+    with pytest.raises(ValueError, match="lanes"):
+        simulate_batch(dipc.DBSMC(), PAPER_X0, t_final=0.1, lanes=0)
+    with pytest.raises(ValueError, match="chunk"):
+        simulate_batch(dipc.DBSMC(), PAPER_X0, t_final=0.1, chunk=0)

@@ -62,3 +62,32 @@ def test_dbsmc_one_division_form_equals_plain_form(rng):
             g2 = g[2] if abs(g[2]) >= c.g2_min else math.copysign(c.g2_min, g[2])
             plain = (w - f[2]) / g2
             assert c(0.0, x) == pytest.approx(plain, rel=1e-10, abs=1e-10)
+
+
+def test_rk4_step_with_large_stage_offsets_is_the_textbook_step():
+    """Where a stage offset reaches SHIFT_POLY_MAX the step uses libm at every stage: it is then
+    exactly the textbook RK4 step with `derivative` (which calls libm itself)."""
+    P = dipc.DIPCParams().as_array()
+    x = (0.1, -0.3, 0.2, 150.0, -0.1, 40.0)
+    h = 1e-3
+    r, m = kernels.rk4_stages(x, 5.0, P, h, math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4]), False)
+    assert m >= kernels.SHIFT_POLY_MAX
+    k1 = kernels.derivative(x, 5.0, P)
+    k2 = kernels.derivative(tuple(x[i] + 0.5 * h * k1[i] for i in range(6)), 5.0, P)
+    k3 = kernels.derivative(tuple(x[i] + 0.5 * h * k2[i] for i in range(6)), 5.0, P)
+    k4 = kernels.derivative(tuple(x[i] + h * k3[i] for i in range(6)), 5.0, P)
+    ref = tuple(x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) for i in range(6))
+    assert kernels.rk4_step(x, 5.0, P, h) == ref
+
+
+def test_rk4_step_with_small_offsets_matches_the_textbook_step():
+    P = dipc.DIPCParams().as_array()
+    x = (0.1, -0.3, 0.2, 1.5, -0.1, 0.4)
+    h = 1e-3
+    k1 = kernels.derivative(x, 5.0, P)
+    k2 = kernels.derivative(tuple(x[i] + 0.5 * h * k1[i] for i in range(6)), 5.0, P)
+    k3 = kernels.derivative(tuple(x[i] + 0.5 * h * k2[i] for i in range(6)), 5.0, P)
+    k4 = kernels.derivative(tuple(x[i] + h * k3[i] for i in range(6)), 5.0, P)
+    ref = np.array([x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) for i in range(6)])
+    got = np.array(kernels.rk4_step(x, 5.0, P, h))
+    assert np.max(np.abs(got - ref) / np.maximum(1.0, np.abs(ref))) <= 4e-16

@@ -306,6 +306,7 @@ def simulate_batch(
     bands: Sequence[float] | None = None,
     progress: bool | Callable[[int, int], None] = False,
     chunk: int | None = None,
+    lanes: int | None = None,
 ) -> BatchResult:
     """Run ``N`` closed loops on the compiled engine, in parallel.
 
@@ -346,6 +347,11 @@ def simulate_batch(
         A progress bar on stderr (True) or a callback, updated per chunk of runs.
     chunk : int, optional
         Runs per call into the parallel kernel (default: about 1/100 of N, at least 256).
+    lanes : int, optional
+        Summaries only: runs advanced in lock step per block, so that the step vectorises across
+        runs (default :data:`dipc.engine.LANES` = 16); 1 runs each trajectory on its own (the
+        single-run engine).  The summaries are the same bit for bit; trajectories
+        (``summaries_only=False``) always run one by one.
 
     Returns
     -------
@@ -416,8 +422,14 @@ def simulate_batch(
         xs = np.empty((N, m, 6))
         us = np.empty((N, m))
 
+    if lanes is None:
+        lanes = engine.LANES
+    elif isinstance(lanes, bool) or not isinstance(lanes, (int, np.integer)) or lanes < 1:
+        raise ValueError(f"lanes must be a positive integer, got {lanes!r}")
     if chunk is None:
         chunk = max(256, -(-N // 100))
+    elif isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise ValueError(f"chunk must be a positive integer, got {chunk!r}")
     callback = None
     bar = None
     if callable(progress):
@@ -439,7 +451,7 @@ def simulate_batch(
             engine.run_batch(hi - lo, sl(kinds, lo, hi), sl(cps, lo, hi), sl(x0, lo, hi), sl(P, lo, hi), n, float(dt),
                              int(substeps), sl(ds, lo, hi), sl(dps, lo, hi), sl(seeds_a, lo, hi),
                              sl(u_maxs, lo, hi), sl(track_limits, lo, hi), bands_a, int(decimate),
-                             sl(xs, lo, hi), sl(us, lo, hi), summ[lo:hi])
+                             sl(xs, lo, hi), sl(us, lo, hi), summ[lo:hi], lanes=int(lanes))
             if bar is not None:
                 bar.update(hi - lo)
             if callback is not None:

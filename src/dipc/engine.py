@@ -335,6 +335,39 @@ def _acc_write(A, y_last, K, dt, summ, o):
         summ[o + 8] = (last_out + 1) * dt
 
 
+@_jit(inline="always")
+def _u_update(k, ua, u_peak, u_eff, u_tv, u_prev, dt):
+    """Fold the applied force ``ua`` of period ``k`` into ``(peak |u|, sum u^2 dt, sum |du|, u_prev)``."""
+    if k > 0:
+        u_tv += abs(ua - u_prev)
+    a = abs(ua)
+    if a > u_peak or a != a:
+        u_peak = a
+    return u_peak, u_eff + ua * ua * dt, u_tv, ua
+
+
+@_jit(inline="always")
+def _write_summary(code, K, x, A0, A1, A2, u_peak, u_eff, u_tv, dt, summ):
+    """A summary row (:data:`SUMMARY_FIELDS`) of a run that ended at sample ``K`` in state ``x``."""
+    summ[0] = code
+    summ[1] = K
+    summ[2] = K * dt
+    for i in range(6):
+        summ[3 + i] = x[i]
+    _acc_write(A0, x[0], K, dt, summ, _M0)
+    _acc_write(A1, x[2], K, dt, summ, _M0 + 9)
+    _acc_write(A2, x[4], K, dt, summ, _M0 + 18)
+    o = _M0 + 27
+    if K == 0:
+        summ[o] = 0.0
+        summ[o + 1] = 0.0
+        summ[o + 2] = 0.0
+    else:
+        summ[o] = u_peak
+        summ[o + 1] = u_eff
+        summ[o + 2] = u_tv / (K * dt)
+
+
 @_jit()
 def _run(kind, cp, x0, P, n, dt, substeps, d_row, dp, seed, u_max, track_limit, bands, dec, xs, us, ucs, summ):
     """The ZOH closed loop of one run (semantics of ``dipc.simulate._simulate_numpy``).
@@ -400,13 +433,7 @@ def _run(kind, cp, x0, P, n, dt, substeps, d_row, dp, seed, u_max, track_limit, 
         if rec_uc and k % dec == 0:
             ucs[k // dec] = uc
         if do_sum:
-            if k > 0:
-                u_tv += abs(ua - u_prev)
-            a = abs(ua)
-            if a > u_peak or a != a:
-                u_peak = a
-            u_eff += ua * ua * dt
-            u_prev = ua
+            u_peak, u_eff, u_tv, u_prev = _u_update(k, ua, u_peak, u_eff, u_tv, u_prev, dt)
         if not math.isfinite(ua):
             x = (np.nan, np.nan, np.nan, np.nan, np.nan, np.nan)
             continue  # recorded and measured as sample k+1, then fails (code 3)
@@ -440,24 +467,7 @@ def _run(kind, cp, x0, P, n, dt, substeps, d_row, dp, seed, u_max, track_limit, 
             ucs[r] = np.nan
 
     if do_sum:
-        K = k_last
-        summ[0] = code
-        summ[1] = K
-        summ[2] = K * dt
-        for i in range(6):
-            summ[3 + i] = x[i]
-        _acc_write(A0, x[0], K, dt, summ, _M0)
-        _acc_write(A1, x[2], K, dt, summ, _M0 + 9)
-        _acc_write(A2, x[4], K, dt, summ, _M0 + 18)
-        o = _M0 + 27
-        if K == 0:
-            summ[o] = 0.0
-            summ[o + 1] = 0.0
-            summ[o + 2] = 0.0
-        else:
-            summ[o] = u_peak
-            summ[o + 1] = u_eff
-            summ[o + 2] = u_tv / (K * dt)
+        _write_summary(code, k_last, x, A0, A1, A2, u_peak, u_eff, u_tv, dt, summ)
     return code, k_last
 
 
@@ -503,13 +513,278 @@ def _batch(count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, 
     return count
 
 
+# ------------------------------------------------------------------------------------------
+# lock-step lanes: W runs advanced together so that LLVM vectorises the step across runs
+# ------------------------------------------------------------------------------------------
+
+#: Runs per lock-step block of the summaries-only batch (:func:`run_batch` ``lanes``).
+LANES = 16
+
+# Rows of a block's workspace (rows x lanes): every per-lane quantity lives in one array, indexed
+# [row, lane], so that each lane loop reads and writes unit-stride rows of a single array (the
+# loop vectoriser then needs no run-time alias checks between arrays).
+_WX = 0  # state (6)
+_WXO = 6  # state at the start of the step (6)
+_WS = 12  # sin phi1, cos phi1, sin phi2, cos phi2 at the state (4)
+_WUC = 16  # commanded force
+_WUA = 17  # applied force (saturated, plus disturbance)
+_WM = 18  # largest stage offset of the step (kernels.rk4_stages)
+_WLIVE = 19  # 1 while the run goes on, 0 once it has ended
+_WP = 20  # plant parameters (10)
+_WCP = 30  # packed controller (kernels.CP_MAX = 27)
+_WACC = 57  # metric accumulators of x0, phi1, phi2 (3 x 8, see _acc_init)
+_WUM = 81  # u_peak, u_eff, u_tv, u_prev
+_WROWS = 85
+assert kernels.CP_MAX == 27 and _WACC == _WCP + kernels.CP_MAX
+
+
+@_jit(inline="always")
+def _row(a, i):
+    """Row ``i`` of a per-run input, or its only row when shared."""
+    return a[i] if a.shape[0] > 1 else a[0]
+
+
+@_jit(inline="always")
+def _lane_state(WS, o, j):
+    return WS[o, j], WS[o + 1, j], WS[o + 2, j], WS[o + 3, j], WS[o + 4, j], WS[o + 5, j]
+
+
+@_jit(inline="always")
+def _lane_params(WS, j):
+    o = _WP
+    return (WS[o, j], WS[o + 1, j], WS[o + 2, j], WS[o + 3, j], WS[o + 4, j], WS[o + 5, j], WS[o + 6, j],
+            WS[o + 7, j], WS[o + 8, j], WS[o + 9, j])
+
+
+@_jit(inline="always")
+def _lane_packed(WS, j):
+    o = _WCP
+    return (WS[o, j], WS[o + 1, j], WS[o + 2, j], WS[o + 3, j], WS[o + 4, j], WS[o + 5, j], WS[o + 6, j],
+            WS[o + 7, j], WS[o + 8, j], WS[o + 9, j], WS[o + 10, j], WS[o + 11, j], WS[o + 12, j], WS[o + 13, j],
+            WS[o + 14, j], WS[o + 15, j], WS[o + 16, j], WS[o + 17, j], WS[o + 18, j], WS[o + 19, j],
+            WS[o + 20, j], WS[o + 21, j], WS[o + 22, j], WS[o + 23, j], WS[o + 24, j], WS[o + 25, j],
+            WS[o + 26, j])
+
+
+@_jit(inline="always")
+def _acc_load(WS, o, j):
+    """The accumulators of :func:`_acc_init` stored in rows ``o .. o+7`` of lane ``j``."""
+    return (WS[o, j], WS[o + 1, j], WS[o + 2, j], WS[o + 3, j], WS[o + 4, j], WS[o + 5, j], WS[o + 6, j],
+            WS[o + 7, j])
+
+
+@_jit(inline="always")
+def _acc_store(WS, o, j, A):
+    WS[o, j] = A[0]
+    WS[o + 1, j] = A[1]
+    WS[o + 2, j] = A[2]
+    WS[o + 3, j] = A[3]
+    WS[o + 4, j] = A[4]
+    WS[o + 5, j] = A[5]
+    WS[o + 6, j] = A[6]
+    WS[o + 7, j] = A[7]
+
+
+@_jit(inline="always")
+def _lanes_law(kind, kinds, lo, WS, W):
+    """Commanded force of every lane; ``kind >= 0``: every lane has that kind (the loop then holds
+    one law and vectorises), ``kind < 0``: each lane's own kind."""
+    for j in range(W):
+        kk = kind if kind >= 0 else _row(kinds, lo + j)
+        WS[_WUC, j] = kernels.control_law_t(kk, _lane_packed(WS, j), _lane_state(WS, _WX, j), WS[_WS, j],
+                                            WS[_WS + 1, j], WS[_WS + 2, j], WS[_WS + 3, j])
+
+
+@_jit(inline="always")
+def _lanes_trig(WS, W):
+    for j in range(W):
+        WS[_WS, j] = math.sin(WS[_WX + 2, j])
+        WS[_WS + 1, j] = math.cos(WS[_WX + 2, j])
+        WS[_WS + 2, j] = math.sin(WS[_WX + 4, j])
+        WS[_WS + 3, j] = math.cos(WS[_WX + 4, j])
+
+
+@_jit(inline="always")
+def _lanes_rk4(WS, h, W):
+    """One RK4 step of every live lane: SIMD with polynomial stage shifts, then the lanes whose
+    stage offsets reached ``SHIFT_POLY_MAX`` redone by :func:`dipc.kernels.rk4_step_t` (exactly the
+    step of the single-run engine).  A non-finite force makes the state NaN (as ``_run``)."""
+    for j in range(W):
+        for i in range(6):
+            WS[_WXO + i, j] = WS[_WX + i, j]
+    for j in range(W):
+        x = _lane_state(WS, _WX, j)
+        ua = WS[_WUA, j]
+        r, m = kernels.rk4_stages(x, ua, _lane_params(WS, j), h, WS[_WS, j], WS[_WS + 1, j], WS[_WS + 2, j],
+                                  WS[_WS + 3, j], False)
+        if not math.isfinite(ua):
+            r = (np.nan, np.nan, np.nan, np.nan, np.nan, np.nan)
+            m = 0.0
+        if WS[_WLIVE, j] == 0.0:
+            r = x
+            m = 0.0
+        WS[_WX, j] = r[0]
+        WS[_WX + 1, j] = r[1]
+        WS[_WX + 2, j] = r[2]
+        WS[_WX + 3, j] = r[3]
+        WS[_WX + 4, j] = r[4]
+        WS[_WX + 5, j] = r[5]
+        WS[_WM, j] = m
+    for j in range(W):
+        if not (WS[_WM, j] < kernels.SHIFT_POLY_MAX):
+            r = kernels.rk4_step_t(_lane_state(WS, _WXO, j), WS[_WUA, j], _lane_params(WS, j), h, WS[_WS, j],
+                                   WS[_WS + 1, j], WS[_WS + 2, j], WS[_WS + 3, j])
+            for i in range(6):
+                WS[_WX + i, j] = r[i]
+
+
+@_jit()
+def _lanes_block(lo, hi, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands,
+                 summ):
+    """Runs ``lo .. hi-1`` in lock step, summaries only (the semantics of :func:`_run`, which the
+    tests check bit for bit).  ``kind``: the runs' common controller kind, or -1 when mixed."""
+    W = hi - lo
+    h = dt / substeps
+    WS = np.zeros((_WROWS, W))
+    CODE = np.zeros(W, dtype=np.int64)
+    KLAST = np.full(W, n, dtype=np.int64)
+    has_d = ds.shape[1] > 0
+    L = min(cps.shape[1], kernels.CP_MAX)
+    for j in range(W):
+        x0 = _row(x0s, lo + j)
+        P = _row(Ps, lo + j)
+        cp = _row(cps, lo + j)
+        for i in range(6):
+            WS[_WX + i, j] = x0[i]
+        for i in range(10):
+            WS[_WP + i, j] = P[i]
+        for i in range(L):
+            WS[_WCP + i, j] = cp[i]
+        WS[_WLIVE, j] = 1.0
+        _acc_store(WS, _WACC, j, _acc_init(x0[0]))
+        _acc_store(WS, _WACC + 8, j, _acc_init(x0[2]))
+        _acc_store(WS, _WACC + 16, j, _acc_init(x0[4]))
+    live = W
+    for k in range(n + 1):
+        # ---- sample k: measure, then the failure check (as _run)
+        for j in range(W):
+            if WS[_WLIVE, j] != 0.0:
+                x = _lane_state(WS, _WX, j)
+                _acc_store(WS, _WACC, j, _acc_update(_acc_load(WS, _WACC, j), x[0], k, bands[0]))
+                _acc_store(WS, _WACC + 8, j, _acc_update(_acc_load(WS, _WACC + 8, j), x[2], k, bands[1]))
+                _acc_store(WS, _WACC + 16, j, _acc_update(_acc_load(WS, _WACC + 16, j), x[4], k, bands[2]))
+                c = kernels.failure_code(x, _row(track_limits, lo + j))
+                if c != 0:
+                    CODE[j] = c
+                    KLAST[j] = k
+                    WS[_WLIVE, j] = 0.0
+                    live -= 1
+        if live == 0 or k == n:
+            break
+        # ---- control over [t_k, t_k+1)
+        _lanes_trig(WS, W)
+        if kind == kernels.KIND_DBSMC:
+            _lanes_law(kernels.KIND_DBSMC, kinds, lo, WS, W)
+        elif kind == kernels.KIND_LQR:
+            _lanes_law(kernels.KIND_LQR, kinds, lo, WS, W)
+        elif kind == kernels.KIND_SMC:
+            _lanes_law(kernels.KIND_SMC, kinds, lo, WS, W)
+        elif kind == kernels.KIND_NONE:
+            for j in range(W):
+                WS[_WUC, j] = 0.0
+        else:
+            _lanes_law(-1, kinds, lo, WS, W)
+        for j in range(W):
+            ua = kernels.saturate(WS[_WUC, j], _row(u_maxs, lo + j))
+            if has_d:
+                ua += ds[lo + j if ds.shape[0] > 1 else 0, k]
+            ua += _disturbance(_row(dps, lo + j), _row(seeds, lo + j), k, dt)
+            WS[_WUA, j] = ua
+            if WS[_WLIVE, j] != 0.0:
+                o = _WUM
+                WS[o, j], WS[o + 1, j], WS[o + 2, j], WS[o + 3, j] = _u_update(k, ua, WS[o, j], WS[o + 1, j],
+                                                                               WS[o + 2, j], WS[o + 3, j], dt)
+        _lanes_rk4(WS, h, W)
+        for _ in range(substeps - 1):
+            _lanes_trig(WS, W)
+            _lanes_rk4(WS, h, W)
+    for j in range(W):
+        _write_summary(CODE[j], KLAST[j], _lane_state(WS, _WX, j), _acc_load(WS, _WACC, j),
+                       _acc_load(WS, _WACC + 8, j), _acc_load(WS, _WACC + 16, j), WS[_WUM, j], WS[_WUM + 1, j],
+                       WS[_WUM + 2, j], dt, summ[lo + j])
+    return live
+
+
+@_jit(parallel=True)
+def _batch_lanes(count, lanes, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands,
+                 summ):
+    """Summaries of runs ``0 .. count-1``: blocks of ``lanes`` runs in lock step, blocks in parallel."""
+    nblocks = (count + lanes - 1) // lanes
+    for b in prange(nblocks):
+        lo = np.int64(b) * lanes
+        hi = min(count, lo + lanes)
+        kind = np.int64(kinds[0]) if kinds.shape[0] == 1 else np.int64(kinds[lo])
+        if kinds.shape[0] > 1:
+            for i in range(lo + 1, hi):
+                if kinds[i] != kind:
+                    kind = np.int64(-1)
+        _lanes_block(lo, hi, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits,
+                     bands, summ)
+    return count
+
+
+#: LLVM's inlining threshold while the lanes kernel compiles: the kernels must be inlined into the
+#: lane loops for the loop vectoriser to see straight-line code (numba leaves calls at the default).
+LANES_INLINE_THRESHOLD = 5000
+
+
+def _default_inline_threshold() -> int:
+    # LLVM's threshold for numba's optimisation level (what holds when the option is not set)
+    return 250 if int(numba.config.OPT) > 2 else 225
+
+
+def compile_inlined(dispatcher, args):
+    """Compile (or load from the cache) ``dispatcher`` for the types of ``args`` with LLVM's
+    inlining threshold raised to :data:`LANES_INLINE_THRESHOLD`; returns the signature.
+
+    The option is process-wide, so it is set only for this compilation, under numba's compiler
+    lock, and reset to LLVM's default for numba's optimisation level after.
+    """
+    sig = tuple(numba.typeof(a) for a in args)
+    if sig in dispatcher.overloads:
+        return sig
+    import llvmlite.binding as llvm
+    from numba.core.compiler_lock import global_compiler_lock
+
+    with global_compiler_lock:
+        llvm.set_option("dipc", f"-inline-threshold={LANES_INLINE_THRESHOLD}")
+        try:
+            dispatcher.compile(sig)
+        finally:
+            llvm.set_option("dipc", f"-inline-threshold={_default_inline_threshold()}")
+    return sig
+
+
 def run_batch(count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, dec,
-              xs, us, summ, chunksize: int = 4):
+              xs, us, summ, chunksize: int = 4, lanes: int = LANES):
     """Low-level parallel batch (validated, C-contiguous inputs; see :func:`dipc.batch.simulate_batch`).
 
-    ``chunksize``: runs handed to a thread at a time (dynamic scheduling balances runs that fail
-    early against runs that go to the end).
+    Summaries only (``xs`` and ``us`` without samples) and ``lanes >= 2``: blocks of ``lanes`` runs
+    advance in lock step (:func:`_lanes_block`, SIMD across runs), one block per thread at a time.
+    Otherwise each run is :func:`_run`, ``chunksize`` runs handed to a thread at a time (dynamic
+    scheduling balances runs that fail early against runs that go to the end).  Both give the
+    same summaries bit for bit.
     """
+    if lanes >= 2 and xs.shape[1] == 0 and us.shape[1] == 0:
+        args = (count, int(lanes), kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits,
+                bands, summ)
+        compile_inlined(_batch_lanes, args)
+        old = numba.get_parallel_chunksize()
+        numba.set_parallel_chunksize(1)
+        try:
+            return _batch_lanes(*args)
+        finally:
+            numba.set_parallel_chunksize(old)
     old = numba.get_parallel_chunksize()
     numba.set_parallel_chunksize(int(chunksize))
     try:

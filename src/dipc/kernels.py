@@ -200,26 +200,30 @@ def state_derivative(x, u, P, out):
     return out
 
 
+#: Largest stage offset ``|d|`` [rad] for which :func:`shift_sincos_poly` is used.
+SHIFT_POLY_MAX = 0.05
+
+
+@register_jitable
+def shift_sincos_poly(s, c, d):
+    """``(sin(a + d), cos(a + d))`` from ``s = sin a``, ``c = cos a`` and the Taylor series of
+    ``sin d`` to ``d^9`` and ``cos d`` to ``d^10``: for ``|d| < SHIFT_POLY_MAX`` the truncation
+    is below 2e-22, far under rounding.  Branch-free (the batch engine evaluates it on SIMD lanes).
+    """
+    d2 = d * d
+    sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 * (1.0 / 362880.0)))))
+    cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 * (1.0 / 40320.0 - d2 * (1.0 / 3628800.0)))))
+    return s * cd + c * sd, c * cd - s * sd
+
+
 @register_jitable
 def shift_sincos(s, c, d):
-    """``(sin(a + d), cos(a + d))`` from ``s = sin a``, ``c = cos a`` (angle-sum identities).
-
-    For ``|d| < 2e-3`` rad ``sin d`` and ``cos d`` come from their Taylor series to ``d^5`` and
-    ``d^6`` (truncation below 1e-21), for ``|d| < 0.05`` to ``d^9`` and ``d^10`` (below 1e-21
-    again), far under rounding; larger ``d`` calls libm.
-    """
-    ad = abs(d)
-    if ad < 2e-3:
-        d2 = d * d
-        sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0)))
-        cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0)))
-    elif ad < 0.05:
-        d2 = d * d
-        sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 * (1.0 / 362880.0)))))
-        cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 * (1.0 / 40320.0 - d2 * (1.0 / 3628800.0)))))
-    else:
-        sd = math.sin(d)
-        cd = math.cos(d)
+    """``(sin(a + d), cos(a + d))`` from ``s = sin a``, ``c = cos a``: :func:`shift_sincos_poly`
+    for ``|d| < SHIFT_POLY_MAX``, the angle-sum identities with libm's ``sin d``, ``cos d`` beyond."""
+    if abs(d) < SHIFT_POLY_MAX:
+        return shift_sincos_poly(s, c, d)
+    sd = math.sin(d)
+    cd = math.cos(d)
     return s * cd + c * sd, c * cd - s * sd
 
 
@@ -229,36 +233,45 @@ def _derivative_at(x, u, P, s1, c1, s2, c2):
 
 
 @register_jitable
-def rk4_step(x, u, P, h):
-    """One classical RK4 step of ``x_dot = F(x, u)`` with ``u`` held; ``x`` a 6-sequence, returns a 6-tuple.
-
-    The single definition of the integrator step for the numpy path and the compiled engine.
-    The sines and cosines of the stage angles ``phi + a h k`` are obtained from those at ``x``
-    by :func:`shift_sincos` (the stage offsets are small), so a step calls libm four times
-    instead of sixteen; the result equals the textbook step to rounding (tested).
-    """
-    return rk4_step_t(x, u, P, h, math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4]))
+def _stage_trig(s, c, phi, d, exact):
+    """sin/cos of the stage angle ``phi = a + d``: libm (``exact``) or :func:`shift_sincos_poly`."""
+    if exact:
+        return math.sin(phi), math.cos(phi)
+    return shift_sincos_poly(s, c, d)
 
 
 @register_jitable
-def rk4_step_t(x, u, P, h, s1, c1, s2, c2):
-    """:func:`rk4_step` with ``sin``/``cos`` of ``phi1 = x[2]`` and ``phi2 = x[4]`` given."""
+def rk4_stages(x, u, P, h, s1, c1, s2, c2, exact):
+    """One classical RK4 step and the largest stage offset of the angles.
+
+    Returns ``(x_next, m)`` with ``m = max |a h k_i|`` over the six angle offsets of stages 2-4.
+    With ``exact`` the stage sines and cosines come from libm (the textbook step); otherwise from
+    those at ``x`` by :func:`shift_sincos_poly`, which is accurate to rounding only when
+    ``m < SHIFT_POLY_MAX`` (:func:`rk4_step_t` checks it; the batch engine's SIMD lanes redo a
+    step exactly where it fails).
+    """
     hh = 0.5 * h
     k1 = _derivative_at(x, u, P, s1, c1, s2, c2)
-    t = (x[0] + hh * k1[0], x[1] + hh * k1[1], x[2] + hh * k1[2], x[3] + hh * k1[3], x[4] + hh * k1[4],
-         x[5] + hh * k1[5])
-    a1, b1 = shift_sincos(s1, c1, hh * k1[2])
-    a2, b2 = shift_sincos(s2, c2, hh * k1[4])
+    d1 = hh * k1[2]
+    d2 = hh * k1[4]
+    m = max(abs(d1), abs(d2))
+    t = (x[0] + hh * k1[0], x[1] + hh * k1[1], x[2] + d1, x[3] + hh * k1[3], x[4] + d2, x[5] + hh * k1[5])
+    a1, b1 = _stage_trig(s1, c1, t[2], d1, exact)
+    a2, b2 = _stage_trig(s2, c2, t[4], d2, exact)
     k2 = _derivative_at(t, u, P, a1, b1, a2, b2)
-    t = (x[0] + hh * k2[0], x[1] + hh * k2[1], x[2] + hh * k2[2], x[3] + hh * k2[3], x[4] + hh * k2[4],
-         x[5] + hh * k2[5])
-    a1, b1 = shift_sincos(s1, c1, hh * k2[2])
-    a2, b2 = shift_sincos(s2, c2, hh * k2[4])
+    d1 = hh * k2[2]
+    d2 = hh * k2[4]
+    m = max(m, max(abs(d1), abs(d2)))
+    t = (x[0] + hh * k2[0], x[1] + hh * k2[1], x[2] + d1, x[3] + hh * k2[3], x[4] + d2, x[5] + hh * k2[5])
+    a1, b1 = _stage_trig(s1, c1, t[2], d1, exact)
+    a2, b2 = _stage_trig(s2, c2, t[4], d2, exact)
     k3 = _derivative_at(t, u, P, a1, b1, a2, b2)
-    t = (x[0] + h * k3[0], x[1] + h * k3[1], x[2] + h * k3[2], x[3] + h * k3[3], x[4] + h * k3[4],
-         x[5] + h * k3[5])
-    a1, b1 = shift_sincos(s1, c1, h * k3[2])
-    a2, b2 = shift_sincos(s2, c2, h * k3[4])
+    d1 = h * k3[2]
+    d2 = h * k3[4]
+    m = max(m, max(abs(d1), abs(d2)))
+    t = (x[0] + h * k3[0], x[1] + h * k3[1], x[2] + d1, x[3] + h * k3[3], x[4] + d2, x[5] + h * k3[5])
+    a1, b1 = _stage_trig(s1, c1, t[2], d1, exact)
+    a2, b2 = _stage_trig(s2, c2, t[4], d2, exact)
     k4 = _derivative_at(t, u, P, a1, b1, a2, b2)
     h6 = h / 6.0
     return (x[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
@@ -266,7 +279,30 @@ def rk4_step_t(x, u, P, h, s1, c1, s2, c2):
             x[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
             x[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
             x[4] + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]),
-            x[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]))
+            x[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5])), m
+
+
+@register_jitable
+def rk4_step(x, u, P, h):
+    """One classical RK4 step of ``x_dot = F(x, u)`` with ``u`` held; ``x`` a 6-sequence, returns a 6-tuple.
+
+    The single definition of the integrator step for the numpy path and the compiled engine.
+    The sines and cosines of the stage angles ``phi + a h k`` are obtained from those at ``x``
+    by :func:`shift_sincos_poly` (the stage offsets are small), so a step calls libm four times
+    instead of sixteen; where an offset reaches ``SHIFT_POLY_MAX`` the step is redone with libm
+    at every stage.  The result equals the textbook step to rounding (tested).
+    """
+    return rk4_step_t(x, u, P, h, math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4]))
+
+
+@register_jitable
+def rk4_step_t(x, u, P, h, s1, c1, s2, c2):
+    """:func:`rk4_step` with ``sin``/``cos`` of ``phi1 = x[2]`` and ``phi2 = x[4]`` given."""
+    r, m = rk4_stages(x, u, P, h, s1, c1, s2, c2, False)
+    if m < SHIFT_POLY_MAX:
+        return r
+    r, m = rk4_stages(x, u, P, h, s1, c1, s2, c2, True)
+    return r
 
 
 #: A pendulum beyond this angle from upright [rad] counts as fallen.
@@ -358,6 +394,14 @@ def guarded_inverse(g, g_min):
     return 1.0 / g_min
 
 
+@register_jitable
+def model_at(cp, o):
+    """The 10 packed plant parameters ``cp[o : o + 10]`` as a tuple (a controller's design model;
+    works for arrays and tuples alike)."""
+    return (cp[o], cp[o + 1], cp[o + 2], cp[o + 3], cp[o + 4], cp[o + 5], cp[o + 6], cp[o + 7], cp[o + 8],
+            cp[o + 9])
+
+
 # DB-SMC packed layout
 DB_YD0, DB_YD1, DB_YD2, DB_C0, DB_C1, DB_C2, DB_C3, DB_C, DB_DELTA = range(9)
 DB_DZ1, DB_DZ2, DB_ZU1, DB_ZU2, DB_G2MIN = range(9, 14)
@@ -407,7 +451,7 @@ def dbsmc_law_t(x, cp, s1, c1, s2, c2):
     ``g2_min`` with the sign of ``g2`` (:func:`guarded_inverse`).
     """
     e0, e1, e2, s0, z1, sd1, z2, sd2 = dbsmc_signals(x, cp)
-    Pm = cp[DB_MODEL:DB_MODEL + 10]
+    Pm = model_at(cp, DB_MODEL)
     el = _eliminate(x, Pm, s1, c1, s2, c2, s1 * c2 - c1 * s2, c1 * c2 + s1 * s2)
     nf1, nf2 = _numerators(el, el[9], el[10], el[11])
     ng1, ng2 = _numerators(el, 1.0, 0.0, 0.0)
@@ -455,7 +499,7 @@ def smc_law_t(x, cp, s1, c1, s2, c2):
     ``s_dot = S F(x) + (S G(x)) u``; the law makes ``s_dot = -lam s - eta sat(s / phi)``:
     ``u = -(S F + lam s + eta sat(s/phi)) / (S G)``, with ``1/(S G)`` guarded by ``den_min``.
     """
-    f0, f1, f2, g0, g1, g2 = affine_terms_t(x, cp[SMC_MODEL:SMC_MODEL + 10], s1, c1, s2, c2,
+    f0, f1, f2, g0, g1, g2 = affine_terms_t(x, model_at(cp, SMC_MODEL), s1, c1, s2, c2,
                                             s1 * c2 - c1 * s2, c1 * c2 + s1 * s2)
     s = 0.0
     for i in range(6):
@@ -464,6 +508,10 @@ def smc_law_t(x, cp, s1, c1, s2, c2):
     sg = cp[1] * g0 + cp[3] * g1 + cp[5] * g2
     inv = guarded_inverse(sg, cp[SMC_DENMIN])
     return -inv * (sf + cp[SMC_LAM] * s + cp[SMC_ETA] * switching(s, cp[SMC_PHI]))
+
+
+#: The longest packed vector of any law (the batch engine's lanes hold this many entries per run).
+CP_MAX = max(DB_LEN, LQR_LEN, SMC_LEN)
 
 
 @register_jitable
