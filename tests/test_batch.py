@@ -249,7 +249,7 @@ args = (0, 16, 2, np.array([kinds]), cps[None, :], x0[None, :], dipc.DIPCParams(
         np.empty((1, 0)), np.empty((1, 0)), np.zeros(1, np.uint64), np.full(1, -1.0), np.full(1, -1.0),
         np.full(3, 0.01), np.empty((16, engine.NSUMMARY)))
 if len(sys.argv) > 1:
-    engine.LANES_INLINE_THRESHOLD = int(sys.argv[1])
+    engine.INLINE_THRESHOLD = int(sys.argv[1])
 sig = engine.compile_inlined(engine._lanes_block, args)
 asm = engine._lanes_block.inspect_asm(sig)
 print(len(re.findall(r"\\bv?mulpd\\b", asm)), len(re.findall(r"\\bv?mulsd\\b", asm)))

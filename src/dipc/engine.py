@@ -128,6 +128,40 @@ def _jit(parallel: bool = False, **kw):
     return deco
 
 
+#: LLVM's inlining threshold while the engine's entry points compile.  numba compiles every kernel
+#: as a function of its own and LLVM's default threshold (250) leaves the larger ones (the RK4 step,
+#: the laws) as calls; inlined, the loops become straight-line code that the loop vectoriser can turn
+#: into SIMD across the lanes of a batch block, and the single-run loop drops the call overhead.
+INLINE_THRESHOLD = 5000
+
+
+def _default_inline_threshold() -> int:
+    # LLVM's threshold for numba's optimisation level (what holds when the option is not set)
+    return 250 if int(numba.config.OPT) > 2 else 225
+
+
+def compile_inlined(dispatcher, args):
+    """Compile (or load from the cache) ``dispatcher`` for the types of ``args`` with LLVM's
+    inlining threshold raised to :data:`INLINE_THRESHOLD`; returns the signature.
+
+    The option is process-wide, so it is set only for this compilation, under numba's compiler
+    lock, and reset to LLVM's default for numba's optimisation level after.
+    """
+    sig = tuple(numba.typeof(a) for a in args)
+    if sig in dispatcher.overloads:
+        return sig
+    import llvmlite.binding as llvm
+    from numba.core.compiler_lock import global_compiler_lock
+
+    with global_compiler_lock:
+        llvm.set_option("dipc", f"-inline-threshold={INLINE_THRESHOLD}")
+        try:
+            dispatcher.compile(sig)
+        finally:
+            llvm.set_option("dipc", f"-inline-threshold={_default_inline_threshold()}")
+    return sig
+
+
 def cache_info() -> dict:
     """Where each compiled function caches: ``{"key", "dir", "functions": {name: path}}``."""
     funcs = {}
@@ -481,12 +515,12 @@ def simulate_one(controller, x0, params, n, dt, substeps, d, u_max, track_limit)
     xs = np.empty((n + 1, 6))
     us = np.empty(n + 1)
     ucs = np.empty(n + 1)
-    code, k_last = _run(
-        kind, cp, np.ascontiguousarray(x0, dtype=np.float64), params.as_array(), int(n), float(dt),
-        int(substeps), np.ascontiguousarray(d, dtype=np.float64), _EMPTY1, np.uint64(0),
-        -1.0 if u_max is None else float(u_max), -1.0 if track_limit is None else float(track_limit),
-        np.zeros(3), 1, xs, us, ucs, _EMPTY1,
-    )
+    args = (kind, cp, np.ascontiguousarray(x0, dtype=np.float64), params.as_array(), int(n), float(dt),
+            int(substeps), np.ascontiguousarray(d, dtype=np.float64), _EMPTY1, np.uint64(0),
+            -1.0 if u_max is None else float(u_max), -1.0 if track_limit is None else float(track_limit),
+            np.zeros(3), 1, xs, us, ucs, _EMPTY1)
+    compile_inlined(_run, args)
+    code, k_last = _run(*args)
     return xs, us, ucs, int(code), int(k_last)
 
 
@@ -733,38 +767,6 @@ def _batch_lanes(count, lanes, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, se
     return count
 
 
-#: LLVM's inlining threshold while the lanes kernel compiles: the kernels must be inlined into the
-#: lane loops for the loop vectoriser to see straight-line code (numba leaves calls at the default).
-LANES_INLINE_THRESHOLD = 5000
-
-
-def _default_inline_threshold() -> int:
-    # LLVM's threshold for numba's optimisation level (what holds when the option is not set)
-    return 250 if int(numba.config.OPT) > 2 else 225
-
-
-def compile_inlined(dispatcher, args):
-    """Compile (or load from the cache) ``dispatcher`` for the types of ``args`` with LLVM's
-    inlining threshold raised to :data:`LANES_INLINE_THRESHOLD`; returns the signature.
-
-    The option is process-wide, so it is set only for this compilation, under numba's compiler
-    lock, and reset to LLVM's default for numba's optimisation level after.
-    """
-    sig = tuple(numba.typeof(a) for a in args)
-    if sig in dispatcher.overloads:
-        return sig
-    import llvmlite.binding as llvm
-    from numba.core.compiler_lock import global_compiler_lock
-
-    with global_compiler_lock:
-        llvm.set_option("dipc", f"-inline-threshold={LANES_INLINE_THRESHOLD}")
-        try:
-            dispatcher.compile(sig)
-        finally:
-            llvm.set_option("dipc", f"-inline-threshold={_default_inline_threshold()}")
-    return sig
-
-
 def run_batch(count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, dec,
               xs, us, summ, chunksize: int = 4, lanes: int = LANES):
     """Low-level parallel batch (validated, C-contiguous inputs; see :func:`dipc.batch.simulate_batch`).
@@ -788,8 +790,10 @@ def run_batch(count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_max
     old = numba.get_parallel_chunksize()
     numba.set_parallel_chunksize(int(chunksize))
     try:
-        return _batch(count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, dec,
-                      xs, us, summ)
+        args = (count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, dec, xs, us,
+                summ)
+        compile_inlined(_batch, args)
+        return _batch(*args)
     finally:
         numba.set_parallel_chunksize(old)
 
@@ -818,6 +822,7 @@ def law_cost(controller, states, reps: int = 1_000_000) -> float:
     cycling through ``states``, shape (m, 6); includes ~1 ns of loop overhead)."""
     kind, cp = controller_spec(controller)
     states = np.ascontiguousarray(states, dtype=np.float64)
+    compile_inlined(_law_loop, (kind, cp, states, 10))
     _law_loop(kind, cp, states, 10)
     t0 = time.perf_counter()
     _law_loop(kind, cp, states, int(reps))
