@@ -17,6 +17,25 @@ empty directory.  Base directory, in order: ``$DIPC_CACHE_DIR``; ``$NUMBA_CACHE_
 package's ``__pycache__`` when writable; ``$XDG_CACHE_HOME/dipc`` (``~/.cache/dipc``).  Key
 directories of other sources unused for a day are pruned when a new key is first used.
 
+Inlining
+--------
+numba compiles each kernel as a function of its own, and at LLVM's default inlining threshold the
+larger ones (the RK4 step, the laws) stay calls.  The engine's entry points are therefore compiled
+through :func:`compile_inlined`, which raises the threshold (:data:`INLINE_THRESHOLD`) for that
+compilation only: the loops become straight-line code.
+
+Batch lanes
+-----------
+A summaries-only batch advances blocks of :data:`LANES` runs in lock step (:func:`_lanes_block`):
+every per-run quantity of a block lives in one workspace array indexed ``[row, lane]``, and each
+phase of a step (measure and check; sin/cos; control law; force; RK4) is a loop over the lanes
+that calls the same kernels as :func:`_run`.  With the kernels inlined, LLVM vectorises the law
+and RK4 loops across lanes (4 doubles per AVX2 instruction).  The RK4 lanes use the branch-free
+polynomial stage shifts of :func:`dipc.kernels.rk4_stages`; a lane whose stage offsets reach
+``SHIFT_POLY_MAX`` is redone by :func:`dipc.kernels.rk4_step_t`, which is exactly what the
+single-run loop computes, so the summaries equal :func:`_run`'s bit for bit (tested).  A block
+runs until its last run ends; ended lanes are frozen (computed, not committed).
+
 Numerics
 --------
 No ``fastmath`` (results equal the numpy path to rounding: tested <= 1e-12, in practice bitwise).

@@ -24,7 +24,9 @@ deviation from the ZOH trajectory shows it).  They are printed, not written to `
 ``compiled``
     ``dipc.engine.simulate_one`` (what ``dipc.simulate`` uses): the same loop, compiled.
 ``compiled-batch``
-    ``dipc.batch.simulate_batch`` of N copies (default 10^4), summaries only, on all cores.
+    ``dipc.batch.simulate_batch`` of N copies (default 10^4), summaries only, on all cores, in
+    lock-step lanes (SIMD across runs).  Alternating with it, the same batch with ``lanes=1``
+    (each run on its own) is timed and printed (not written to ``--json``), with the ratio.
 
 ``ns_per_step`` is the time per trajectory divided by its 10^4 control periods (RK4 steps for
 dipc's paths) for every method, so the rows compare; ``traj_steps_per_s`` is trajectories x
@@ -134,7 +136,9 @@ def run(args: argparse.Namespace) -> int:
         return np.array(kernels.derivative(x, ctrl(t, x), P))
 
     results: dict[str, float] = {}
-    info: dict[str, float] = {}  # printed, not in --json: the continuous-controller variants
+    info: dict[str, float] = {}  # printed, not in --json: the continuous-controller variants, batch lanes=1
+    info_repeats: dict[str, int] = {}
+    notes_info: dict[str, str] = {}
     deviation: dict[str, float] = {}
     notes: dict[str, str] = {}
 
@@ -224,8 +228,22 @@ def run(args: argparse.Namespace) -> int:
         def bat():
             out["r"] = simulate_batch(ctrl, x0, t_final=t_final, dt=dt, n_runs=n_batch)
 
-        results["compiled-batch"] = _median_time(bat, repeats, f"compiled-batch (N={n_batch})", log) / n_batch
+        def bat1():
+            out["r1"] = simulate_batch(ctrl, x0, t_final=t_final, dt=dt, n_runs=n_batch, lanes=1)
+
+        # the lock-step lanes (the default) and one run at a time, alternating, on the same runs
+        simulate_batch(ctrl, x0, t_final=t_final, dt=dt, n_runs=2, lanes=1)
+        t_lanes, t_one = [], []
+        for i in range(repeats):
+            t_lanes.append(_median_time(bat, 1, f"compiled-batch (N={n_batch}) {i + 1}/{repeats}", log))
+            t_one.append(_median_time(bat1, 1, f"compiled-batch, lanes=1 (N={n_batch}) {i + 1}/{repeats}", log))
+        results["compiled-batch"] = statistics.median(t_lanes) / n_batch
         deviation["compiled-batch"] = float(np.max(np.abs(out["r"].x_final - xs_ref[-1])[:, [2, 4]]))
+        m1 = "compiled-batch, lanes=1"
+        info[m1] = statistics.median(t_one) / n_batch
+        info_repeats[m1] = repeats
+        deviation[m1] = float(np.max(np.abs(out["r1"].x_final - xs_ref[-1])[:, [2, 4]]))
+        notes_info[m1] = "one run at a time, not SIMD; not in --json"
 
     rows = []
     for m in METHODS:
@@ -262,12 +280,16 @@ def run(args: argparse.Namespace) -> int:
         print(f"{m:<29} {_fmt_time(r['median_s_per_trajectory']):>12} {r['ns_per_step']:>12.1f} "
               f"{r['traj_steps_per_s']:>14.3e} {reps_of[m]:>8} {deviation[m]:>17.2e}")
     for m, s in info.items():
-        print(f"{m:<29} {_fmt_time(s):>12} {s / n * 1e9:>12.1f} {n / s:>14.3e} {slow_repeats:>8} "
-              f"{deviation[m]:>17.2e}   (not a ZOH loop; not in --json)")
+        print(f"{m:<29} {_fmt_time(s):>12} {s / n * 1e9:>12.1f} {n / s:>14.3e} {info_repeats.get(m, slow_repeats):>8} "
+              f"{deviation[m]:>17.2e}   ({notes_info.get(m, 'not a ZOH loop; not in --json')})")
     for m, why in notes.items():
         print(f"{m:<29} skipped: {why}")
     if "compiled-batch" in results:
-        print(f"(compiled-batch: N = {n_batch} trajectories per call, time per trajectory = call time / N)")
+        print(f"(compiled-batch: N = {n_batch} trajectories per call, time per trajectory = call time / N; "
+              f"lock-step lanes of {engine.LANES} runs, SIMD across runs)")
+        m1 = "compiled-batch, lanes=1"
+        print(f"compiled-batch lanes speed-up: {info[m1] / results['compiled-batch']:.2f}x vs {m1} "
+              f"(the two alternate, {repeats} calls each)")
     for fast in ("compiled", "compiled-batch"):
         if fast not in results:
             continue
