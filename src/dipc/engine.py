@@ -587,7 +587,11 @@ _WP = 20  # plant parameters (10)
 _WCP = 30  # packed controller (kernels.CP_MAX = 27)
 _WACC = 57  # metric accumulators of x0, phi1, phi2 (3 x 8, see _acc_init)
 _WUM = 81  # u_peak, u_eff, u_tv, u_prev
-_WROWS = 85
+_WCODE = 85  # status code (as a float)
+_WKLAST = 86  # last sample (as a float)
+_WUMAX = 87  # saturation limit
+_WTRACK = 88  # track limit
+_WROWS = 89
 assert kernels.CP_MAX == 27 and _WACC == _WCP + kernels.CP_MAX
 
 
@@ -699,9 +703,8 @@ def _lanes_block(lo, hi, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, se
     W = hi - lo
     h = dt / substeps
     WS = np.zeros((_WROWS, W))
-    CODE = np.zeros(W, dtype=np.int64)
-    KLAST = np.full(W, n, dtype=np.int64)
     has_d = ds.shape[1] > 0
+    has_dp = dps.shape[1] > 0
     L = min(cps.shape[1], kernels.CP_MAX)
     for j in range(W):
         x0 = _row(x0s, lo + j)
@@ -714,24 +717,39 @@ def _lanes_block(lo, hi, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, se
         for i in range(L):
             WS[_WCP + i, j] = cp[i]
         WS[_WLIVE, j] = 1.0
+        WS[_WKLAST, j] = n
+        WS[_WUMAX, j] = _row(u_maxs, lo + j)
+        WS[_WTRACK, j] = _row(track_limits, lo + j)
         _acc_store(WS, _WACC, j, _acc_init(x0[0]))
         _acc_store(WS, _WACC + 8, j, _acc_init(x0[2]))
         _acc_store(WS, _WACC + 16, j, _acc_init(x0[4]))
-    live = W
+    b0, b1, b2 = bands[0], bands[1], bands[2]
     for k in range(n + 1):
-        # ---- sample k: measure, then the failure check (as _run)
+        # ---- sample k: measure, then the failure check (as _run); branch-free, so it vectorises
         for j in range(W):
-            if WS[_WLIVE, j] != 0.0:
-                x = _lane_state(WS, _WX, j)
-                _acc_store(WS, _WACC, j, _acc_update(_acc_load(WS, _WACC, j), x[0], k, bands[0]))
-                _acc_store(WS, _WACC + 8, j, _acc_update(_acc_load(WS, _WACC + 8, j), x[2], k, bands[1]))
-                _acc_store(WS, _WACC + 16, j, _acc_update(_acc_load(WS, _WACC + 16, j), x[4], k, bands[2]))
-                c = kernels.failure_code(x, _row(track_limits, lo + j))
-                if c != 0:
-                    CODE[j] = c
-                    KLAST[j] = k
-                    WS[_WLIVE, j] = 0.0
-                    live -= 1
+            x = _lane_state(WS, _WX, j)
+            A0 = _acc_load(WS, _WACC, j)
+            A1 = _acc_load(WS, _WACC + 8, j)
+            A2 = _acc_load(WS, _WACC + 16, j)
+            alive = WS[_WLIVE, j] != 0.0
+            N0 = _acc_update(A0, x[0], k, b0)
+            N1 = _acc_update(A1, x[2], k, b1)
+            N2 = _acc_update(A2, x[4], k, b2)
+            if alive:
+                A0 = N0
+                A1 = N1
+                A2 = N2
+            _acc_store(WS, _WACC, j, A0)
+            _acc_store(WS, _WACC + 8, j, A1)
+            _acc_store(WS, _WACC + 16, j, A2)
+            c = kernels.failure_code(x, WS[_WTRACK, j])
+            if alive and c != 0:
+                WS[_WCODE, j] = c
+                WS[_WKLAST, j] = k
+                WS[_WLIVE, j] = 0.0
+        live = 0
+        for j in range(W):
+            live += WS[_WLIVE, j] != 0.0
         if live == 0 or k == n:
             break
         # ---- control over [t_k, t_k+1)
@@ -747,25 +765,36 @@ def _lanes_block(lo, hi, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, se
                 WS[_WUC, j] = 0.0
         else:
             _lanes_law(-1, kinds, lo, WS, W)
+        if has_d or has_dp:
+            for j in range(W):
+                ua = kernels.saturate(WS[_WUC, j], WS[_WUMAX, j])
+                if has_d:
+                    ua += ds[lo + j if ds.shape[0] > 1 else 0, k]
+                ua += _disturbance(_row(dps, lo + j), _row(seeds, lo + j), k, dt)
+                WS[_WUA, j] = ua
+        else:
+            for j in range(W):
+                WS[_WUA, j] = kernels.saturate(WS[_WUC, j], WS[_WUMAX, j]) + 0.0  # + 0.0: as _run's zero disturbance
         for j in range(W):
-            ua = kernels.saturate(WS[_WUC, j], _row(u_maxs, lo + j))
-            if has_d:
-                ua += ds[lo + j if ds.shape[0] > 1 else 0, k]
-            ua += _disturbance(_row(dps, lo + j), _row(seeds, lo + j), k, dt)
-            WS[_WUA, j] = ua
-            if WS[_WLIVE, j] != 0.0:
-                o = _WUM
-                WS[o, j], WS[o + 1, j], WS[o + 2, j], WS[o + 3, j] = _u_update(k, ua, WS[o, j], WS[o + 1, j],
-                                                                               WS[o + 2, j], WS[o + 3, j], dt)
+            o = _WUM
+            ua = WS[_WUA, j]
+            old = (WS[o, j], WS[o + 1, j], WS[o + 2, j], WS[o + 3, j])
+            r = _u_update(k, ua, old[0], old[1], old[2], old[3], dt)
+            if WS[_WLIVE, j] == 0.0:
+                r = old
+            WS[o, j] = r[0]
+            WS[o + 1, j] = r[1]
+            WS[o + 2, j] = r[2]
+            WS[o + 3, j] = r[3]
         _lanes_rk4(WS, h, W)
         for _ in range(substeps - 1):
             _lanes_trig(WS, W)
             _lanes_rk4(WS, h, W)
     for j in range(W):
-        _write_summary(CODE[j], KLAST[j], _lane_state(WS, _WX, j), _acc_load(WS, _WACC, j),
+        _write_summary(np.int64(WS[_WCODE, j]), np.int64(WS[_WKLAST, j]), _lane_state(WS, _WX, j), _acc_load(WS, _WACC, j),
                        _acc_load(WS, _WACC + 8, j), _acc_load(WS, _WACC + 16, j), WS[_WUM, j], WS[_WUM + 1, j],
                        WS[_WUM + 2, j], dt, summ[lo + j])
-    return live
+    return W
 
 
 @_jit(parallel=True)
