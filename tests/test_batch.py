@@ -285,6 +285,9 @@ def test_lanes_kernel_is_vectorised(tmp_path):
 
 
 def test_lanes_argument_checked():
+    assert simulate_batch(dipc.DBSMC(), PAPER_X0, t_final=0.01).settings["lanes"] == engine.LANES
+    assert simulate_batch(dipc.DBSMC(), PAPER_X0, t_final=0.01, lanes=3).settings["lanes"] == 3
+    assert simulate_batch(dipc.DBSMC(), PAPER_X0, t_final=0.01, summaries_only=False).settings["lanes"] == 1
     with pytest.raises(ValueError, match="lanes"):
         simulate_batch(dipc.DBSMC(), PAPER_X0, t_final=0.1, lanes=0)
     with pytest.raises(ValueError, match="chunk"):

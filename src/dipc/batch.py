@@ -165,7 +165,7 @@ class BatchResult:
     seeds : ndarray of uint64 or None
         Per-run noise seeds.
     settings : dict
-        ``t_final, dt, substeps, n, decimate, u_max, track_limit, bands``.
+        ``t_final, dt, substeps, n, decimate, u_max, track_limit, bands, threads, runs, lanes``.
     """
 
     code: NDArray[np.int8]
@@ -467,7 +467,8 @@ def simulate_batch(
     settings = {"t_final": float(n * dt), "dt": float(dt), "substeps": int(substeps), "n": n,
                 "decimate": int(decimate), "u_max": u_max if u_max is None or np.ndim(u_max) == 0 else "per-run",
                 "track_limit": track_limit if track_limit is None or np.ndim(track_limit) == 0 else "per-run",
-                "bands": bands_a.tolist(), "threads": threads, "runs": N}
+                "bands": bands_a.tolist(), "threads": threads, "runs": N,
+                "lanes": int(lanes) if summaries_only else 1}
     return BatchResult(
         code=code, k_last=k_last, t_fail=t_fail, x_final=summ[:, 3:9].copy(), metrics=metrics,
         t=None if summaries_only else (np.arange(m) * decimate) * dt,

@@ -166,6 +166,8 @@ def compile_inlined(dispatcher, args):
     The option is process-wide, so it is set only for this compilation, under numba's compiler
     lock, and reset to LLVM's default for numba's optimisation level after.
     """
+    if not hasattr(dispatcher, "overloads"):  # NUMBA_DISABLE_JIT=1: a plain Python function
+        return None
     sig = tuple(numba.typeof(a) for a in args)
     if sig in dispatcher.overloads:
         return sig
