@@ -594,7 +594,8 @@ _WKLAST = 86  # last sample (as a float)
 _WUMAX = 87  # saturation limit
 _WTRACK = 88  # track limit
 _WROWS = 89
-assert kernels.CP_MAX == 27 and _WACC == _WCP + kernels.CP_MAX
+if kernels.CP_MAX != 27 or _WACC != _WCP + kernels.CP_MAX:  # _lane_packed reads 27 rows
+    raise RuntimeError("dipc.engine: the lanes workspace layout does not match kernels.CP_MAX")
 
 
 @_jit(inline="always")
