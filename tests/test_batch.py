@@ -229,6 +229,27 @@ def test_lanes_block_size_does_not_change_results(lanes):
     np.testing.assert_array_equal(_summary_matrix(a), _summary_matrix(b))
 
 
+@pytest.mark.parametrize("lanes", [3, 16])
+def test_lanes_refilled_from_one_queue_equal_one_run_at_a_time(lanes, monkeypatch):
+    """All runs in one queue: each lane takes the next run when its run ends (runs fall at
+    different times, one at sample 0), and the summaries are still those of one run at a time."""
+    kw = _mixed_batch(n=53, seed=8)
+    b = simulate_batch(t_final=1.0, lanes=1, **kw)
+    run_batch = engine.run_batch
+    queues = []
+
+    def one_queue(*args, **kwargs):
+        kwargs["queue"] = args[0]
+        queues.append(args[0])
+        return run_batch(*args, **kwargs)
+
+    monkeypatch.setattr(engine, "run_batch", one_queue)
+    a = simulate_batch(t_final=1.0, lanes=lanes, **kw)
+    assert queues == [53]
+    assert len(set(a.k_last.tolist())) > 5  # the runs end at many different samples
+    np.testing.assert_array_equal(_summary_matrix(a), _summary_matrix(b))
+
+
 def test_lanes_with_explicit_disturbance_rows_and_shared_inputs():
     rng = np.random.default_rng(3)
     d = rng.normal(0.0, 2.0, (20, 800))
@@ -245,19 +266,19 @@ import dipc
 from dipc import engine
 kinds, cps = engine.controller_spec(dipc.DBSMC())
 x0 = np.array([0.0, 0.0, 0.26, 0.0, 0.1, 0.0])
-args = (0, 16, 2, np.array([kinds]), cps[None, :], x0[None, :], dipc.DIPCParams().as_array()[None, :], 100, 1e-3, 1,
+args = (0, 16, 16, 2, np.array([kinds]), cps[None, :], x0[None, :], dipc.DIPCParams().as_array()[None, :], 100, 1e-3, 1,
         np.empty((1, 0)), np.empty((1, 0)), np.zeros(1, np.uint64), np.full(1, -1.0), np.full(1, -1.0),
         np.full(3, 0.01), np.empty((16, engine.NSUMMARY)))
 if len(sys.argv) > 1:
     engine.INLINE_THRESHOLD = int(sys.argv[1])
-sig = engine.compile_inlined(engine._lanes_block, args)
-asm = engine._lanes_block.inspect_asm(sig)
+sig = engine.compile_inlined(engine._lanes_queue, args)
+asm = engine._lanes_queue.inspect_asm(sig)
 print(len(re.findall(r"\\bv?mulpd\\b", asm)), len(re.findall(r"\\bv?mulsd\\b", asm)))
 """
 
 
 def _packed_multiplies(tmp_path, *argv):
-    """(packed, scalar) multiplications in the block kernel's assembly, compiled afresh (a cached
+    """(packed, scalar) multiplications in the lanes kernel's assembly, compiled afresh (a cached
     kernel has no assembly to show) in a subprocess with its own cache directory."""
     import os
     import subprocess

@@ -346,7 +346,8 @@ def simulate_batch(
     progress : bool or callable ``(done, total)``
         A progress bar on stderr (True) or a callback, updated per chunk of runs.
     chunk : int, optional
-        Runs per call into the parallel kernel (default: about 1/100 of N, at least 256).
+        Runs per call into the parallel kernel, and per progress update (default: about 1/100 of N,
+        at least 1024).
     lanes : int, optional
         Summaries only: runs advanced in lock step per block, so that the step vectorises across
         runs (default :data:`dipc.engine.LANES` = 16); 1 runs each trajectory on its own (the
@@ -427,7 +428,7 @@ def simulate_batch(
     elif isinstance(lanes, bool) or not isinstance(lanes, (int, np.integer)) or lanes < 1:
         raise ValueError(f"lanes must be a positive integer, got {lanes!r}")
     if chunk is None:
-        chunk = max(256, -(-N // 100))
+        chunk = max(1024, -(-N // 100))
     elif isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
         raise ValueError(f"chunk must be a positive integer, got {chunk!r}")
     callback = None

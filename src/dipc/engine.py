@@ -593,7 +593,11 @@ _WCODE = 85  # status code (as a float)
 _WKLAST = 86  # last sample (as a float)
 _WUMAX = 87  # saturation limit
 _WTRACK = 88  # track limit
-_WROWS = 89
+_WRUN = 89  # index of the lane's run (-1: the lane is idle)
+_WK = 90  # the lane's sample index k
+_WKIND = 91  # the lane's controller kind
+_WEND = 92  # 1 when the lane's run has just ended (failed, or reached its last sample)
+_WROWS = 93
 if kernels.CP_MAX != 27 or _WACC != _WCP + kernels.CP_MAX:  # _lane_packed reads 27 rows
     raise RuntimeError("dipc.engine: the lanes workspace layout does not match kernels.CP_MAX")
 
@@ -646,11 +650,11 @@ def _acc_store(WS, o, j, A):
 
 
 @_jit(inline="always")
-def _lanes_law(kind, kinds, lo, WS, W):
+def _lanes_law(kind, WS, W):
     """Commanded force of every lane; ``kind >= 0``: every lane has that kind (the loop then holds
     one law and vectorises), ``kind < 0``: each lane's own kind."""
     for j in range(W):
-        kk = kind if kind >= 0 else _row(kinds, lo + j)
+        kk = kind if kind >= 0 else np.int64(WS[_WKIND, j])
         WS[_WUC, j] = kernels.control_law_t(kk, _lane_packed(WS, j), _lane_state(WS, _WX, j), WS[_WS, j],
                                             WS[_WS + 1, j], WS[_WS + 2, j], WS[_WS + 3, j])
 
@@ -698,82 +702,128 @@ def _lanes_rk4(WS, h, W):
                 WS[_WX + i, j] = r[i]
 
 
+@_jit(inline="always")
+def _lane_load(WS, j, i, kinds, cps, x0s, Ps, u_maxs, track_limits, n, L):
+    """Put run ``i`` into lane ``j`` at its sample 0."""
+    x0 = _row(x0s, i)
+    P = _row(Ps, i)
+    cp = _row(cps, i)
+    for r in range(6):
+        WS[_WX + r, j] = x0[r]
+    for r in range(10):
+        WS[_WP + r, j] = P[r]
+    for r in range(L):
+        WS[_WCP + r, j] = cp[r]
+    WS[_WLIVE, j] = 1.0
+    WS[_WRUN, j] = i
+    WS[_WK, j] = 0.0
+    WS[_WKIND, j] = _row(kinds, i)
+    WS[_WEND, j] = 0.0
+    WS[_WCODE, j] = 0.0
+    WS[_WKLAST, j] = n
+    WS[_WUMAX, j] = _row(u_maxs, i)
+    WS[_WTRACK, j] = _row(track_limits, i)
+    _acc_store(WS, _WACC, j, _acc_init(x0[0]))
+    _acc_store(WS, _WACC + 8, j, _acc_init(x0[2]))
+    _acc_store(WS, _WACC + 16, j, _acc_init(x0[4]))
+    for r in range(4):
+        WS[_WUM + r, j] = 0.0
+
+
+@_jit(inline="always")
+def _lane_measure(WS, j, n, b0, b1, b2):
+    """Sample ``k`` of lane ``j``: fold it into the metrics, then the failure check (as :func:`_run`).
+
+    Branch-free (an ended or idle lane computes and keeps its values), so that the loop over the
+    lanes vectorises.  Sets ``_WEND`` when the run ends at this sample (it failed, or ``k == n``).
+    """
+    k = WS[_WK, j]  # a float: exact, and the accumulators' arithmetic gives what _run's integer k gives
+    x = _lane_state(WS, _WX, j)
+    A0 = _acc_load(WS, _WACC, j)
+    A1 = _acc_load(WS, _WACC + 8, j)
+    A2 = _acc_load(WS, _WACC + 16, j)
+    alive = WS[_WLIVE, j] != 0.0
+    N0 = _acc_update(A0, x[0], k, b0)
+    N1 = _acc_update(A1, x[2], k, b1)
+    N2 = _acc_update(A2, x[4], k, b2)
+    if alive:
+        A0 = N0
+        A1 = N1
+        A2 = N2
+    _acc_store(WS, _WACC, j, A0)
+    _acc_store(WS, _WACC + 8, j, A1)
+    _acc_store(WS, _WACC + 16, j, A2)
+    c = kernels.failure_code(x, WS[_WTRACK, j])
+    if alive and c != 0:
+        WS[_WCODE, j] = c
+        WS[_WKLAST, j] = k
+    if alive and (c != 0 or k == n):
+        WS[_WLIVE, j] = 0.0
+        WS[_WEND, j] = 1.0
+
+
 @_jit()
-def _lanes_block(lo, hi, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands,
+def _lanes_queue(lo, hi, W, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands,
                  summ):
-    """Runs ``lo .. hi-1`` in lock step, summaries only (the semantics of :func:`_run`, which the
-    tests check bit for bit).  ``kind``: the runs' common controller kind, or -1 when mixed."""
-    W = hi - lo
+    """Runs ``lo .. hi-1`` through ``W`` lanes in lock step, summaries only (the semantics of
+    :func:`_run`, which the tests check bit for bit).  A lane whose run ends writes the run's
+    summary and takes the next run of the queue, so runs that end early leave no lane idle until
+    the queue runs out.  ``kind``: the runs' common controller kind, or -1 when mixed."""
+    W = min(W, hi - lo)
     h = dt / substeps
     WS = np.zeros((_WROWS, W))
     has_d = ds.shape[1] > 0
     has_dp = dps.shape[1] > 0
     L = min(cps.shape[1], kernels.CP_MAX)
-    for j in range(W):
-        x0 = _row(x0s, lo + j)
-        P = _row(Ps, lo + j)
-        cp = _row(cps, lo + j)
-        for i in range(6):
-            WS[_WX + i, j] = x0[i]
-        for i in range(10):
-            WS[_WP + i, j] = P[i]
-        for i in range(L):
-            WS[_WCP + i, j] = cp[i]
-        WS[_WLIVE, j] = 1.0
-        WS[_WKLAST, j] = n
-        WS[_WUMAX, j] = _row(u_maxs, lo + j)
-        WS[_WTRACK, j] = _row(track_limits, lo + j)
-        _acc_store(WS, _WACC, j, _acc_init(x0[0]))
-        _acc_store(WS, _WACC + 8, j, _acc_init(x0[2]))
-        _acc_store(WS, _WACC + 16, j, _acc_init(x0[4]))
     b0, b1, b2 = bands[0], bands[1], bands[2]
-    for k in range(n + 1):
-        # ---- sample k: measure, then the failure check (as _run); branch-free, so it vectorises
+    nxt = lo
+    for j in range(W):
+        _lane_load(WS, j, nxt, kinds, cps, x0s, Ps, u_maxs, track_limits, n, L)
+        nxt += 1
+    while True:
+        # ---- each lane's current sample: measure, then the failure check
         for j in range(W):
-            x = _lane_state(WS, _WX, j)
-            A0 = _acc_load(WS, _WACC, j)
-            A1 = _acc_load(WS, _WACC + 8, j)
-            A2 = _acc_load(WS, _WACC + 16, j)
-            alive = WS[_WLIVE, j] != 0.0
-            N0 = _acc_update(A0, x[0], k, b0)
-            N1 = _acc_update(A1, x[2], k, b1)
-            N2 = _acc_update(A2, x[4], k, b2)
-            if alive:
-                A0 = N0
-                A1 = N1
-                A2 = N2
-            _acc_store(WS, _WACC, j, A0)
-            _acc_store(WS, _WACC + 8, j, A1)
-            _acc_store(WS, _WACC + 16, j, A2)
-            c = kernels.failure_code(x, WS[_WTRACK, j])
-            if alive and c != 0:
-                WS[_WCODE, j] = c
-                WS[_WKLAST, j] = k
-                WS[_WLIVE, j] = 0.0
+            _lane_measure(WS, j, n, b0, b1, b2)
+        # ---- ended runs: write the summary, refill the lane (its sample 0 is measured at once)
+        for j in range(W):
+            while WS[_WEND, j] != 0.0:
+                WS[_WEND, j] = 0.0
+                _write_summary(np.int64(WS[_WCODE, j]), np.int64(WS[_WKLAST, j]), _lane_state(WS, _WX, j),
+                               _acc_load(WS, _WACC, j), _acc_load(WS, _WACC + 8, j), _acc_load(WS, _WACC + 16, j),
+                               WS[_WUM, j], WS[_WUM + 1, j], WS[_WUM + 2, j], dt, summ[np.int64(WS[_WRUN, j])])
+                if nxt < hi:
+                    _lane_load(WS, j, nxt, kinds, cps, x0s, Ps, u_maxs, track_limits, n, L)
+                    nxt += 1
+                    _lane_measure(WS, j, n, b0, b1, b2)
+                else:
+                    WS[_WRUN, j] = -1.0
         live = 0
         for j in range(W):
             live += WS[_WLIVE, j] != 0.0
-        if live == 0 or k == n:
+        if live == 0:
             break
-        # ---- control over [t_k, t_k+1)
+        # ---- control over [t_k, t_k+1) of every lane
         _lanes_trig(WS, W)
         if kind == kernels.KIND_DBSMC:
-            _lanes_law(kernels.KIND_DBSMC, kinds, lo, WS, W)
+            _lanes_law(kernels.KIND_DBSMC, WS, W)
         elif kind == kernels.KIND_LQR:
-            _lanes_law(kernels.KIND_LQR, kinds, lo, WS, W)
+            _lanes_law(kernels.KIND_LQR, WS, W)
         elif kind == kernels.KIND_SMC:
-            _lanes_law(kernels.KIND_SMC, kinds, lo, WS, W)
+            _lanes_law(kernels.KIND_SMC, WS, W)
         elif kind == kernels.KIND_NONE:
             for j in range(W):
                 WS[_WUC, j] = 0.0
         else:
-            _lanes_law(-1, kinds, lo, WS, W)
+            _lanes_law(-1, WS, W)
         if has_d or has_dp:
             for j in range(W):
                 ua = kernels.saturate(WS[_WUC, j], WS[_WUMAX, j])
-                if has_d:
-                    ua += ds[lo + j if ds.shape[0] > 1 else 0, k]
-                ua += _disturbance(_row(dps, lo + j), _row(seeds, lo + j), k, dt)
+                if WS[_WLIVE, j] != 0.0:
+                    i = np.int64(WS[_WRUN, j])
+                    k = np.int64(WS[_WK, j])
+                    if has_d:
+                        ua += ds[i if ds.shape[0] > 1 else 0, k]
+                    ua += _disturbance(_row(dps, i), _row(seeds, i), k, dt)
                 WS[_WUA, j] = ua
         else:
             for j in range(W):
@@ -782,7 +832,7 @@ def _lanes_block(lo, hi, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, se
             o = _WUM
             ua = WS[_WUA, j]
             old = (WS[o, j], WS[o + 1, j], WS[o + 2, j], WS[o + 3, j])
-            r = _u_update(k, ua, old[0], old[1], old[2], old[3], dt)
+            r = _u_update(WS[_WK, j], ua, old[0], old[1], old[2], old[3], dt)
             if WS[_WLIVE, j] == 0.0:
                 r = old
             WS[o, j] = r[0]
@@ -793,44 +843,47 @@ def _lanes_block(lo, hi, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, se
         for _ in range(substeps - 1):
             _lanes_trig(WS, W)
             _lanes_rk4(WS, h, W)
-    for j in range(W):
-        _write_summary(np.int64(WS[_WCODE, j]), np.int64(WS[_WKLAST, j]), _lane_state(WS, _WX, j), _acc_load(WS, _WACC, j),
-                       _acc_load(WS, _WACC + 8, j), _acc_load(WS, _WACC + 16, j), WS[_WUM, j], WS[_WUM + 1, j],
-                       WS[_WUM + 2, j], dt, summ[lo + j])
-    return W
+        for j in range(W):
+            WS[_WK, j] += WS[_WLIVE, j]
+    return hi - lo
 
 
 @_jit(parallel=True)
-def _batch_lanes(count, lanes, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands,
-                 summ):
-    """Summaries of runs ``0 .. count-1``: blocks of ``lanes`` runs in lock step, blocks in parallel."""
-    nblocks = (count + lanes - 1) // lanes
-    for b in prange(nblocks):
-        lo = np.int64(b) * lanes
-        hi = min(count, lo + lanes)
+def _batch_lanes(count, lanes, queue, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits,
+                 bands, summ):
+    """Summaries of runs ``0 .. count-1``: queues of ``queue`` runs, each through ``lanes`` lanes in
+    lock step (:func:`_lanes_queue`), queues in parallel."""
+    nq = (count + queue - 1) // queue
+    for b in prange(nq):
+        lo = np.int64(b) * queue
+        hi = min(count, lo + queue)
         kind = np.int64(kinds[0]) if kinds.shape[0] == 1 else np.int64(kinds[lo])
         if kinds.shape[0] > 1:
             for i in range(lo + 1, hi):
                 if kinds[i] != kind:
                     kind = np.int64(-1)
-        _lanes_block(lo, hi, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits,
+        _lanes_queue(lo, hi, lanes, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits,
                      bands, summ)
     return count
 
 
 def run_batch(count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, dec,
-              xs, us, summ, chunksize: int = 4, lanes: int = LANES):
+              xs, us, summ, chunksize: int = 4, lanes: int = LANES, queue: int | None = None):
     """Low-level parallel batch (validated, C-contiguous inputs; see :func:`dipc.batch.simulate_batch`).
 
-    Summaries only (``xs`` and ``us`` without samples) and ``lanes >= 2``: blocks of ``lanes`` runs
-    advance in lock step (:func:`_lanes_block`, SIMD across runs), one block per thread at a time.
+    Summaries only (``xs`` and ``us`` without samples) and ``lanes >= 2``: queues of ``queue`` runs
+    (default: a quarter of the runs per thread, between ``lanes`` and ``64 lanes``) go through
+    ``lanes`` lanes in lock step (:func:`_lanes_queue`, SIMD across runs), one queue per thread
+    at a time.
     Otherwise each run is :func:`_run`, ``chunksize`` runs handed to a thread at a time (dynamic
     scheduling balances runs that fail early against runs that go to the end).  Both give the
     same summaries bit for bit.
     """
     if lanes >= 2 and xs.shape[1] == 0 and us.shape[1] == 0:
-        args = (count, int(lanes), kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits,
-                bands, summ)
+        if queue is None:
+            queue = max(lanes, min(64 * lanes, -(-count // (4 * numba.get_num_threads()))))
+        args = (count, int(lanes), int(queue), kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs,
+                track_limits, bands, summ)
         compile_inlined(_batch_lanes, args)
         old = numba.get_parallel_chunksize()
         numba.set_parallel_chunksize(1)
