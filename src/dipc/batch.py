@@ -349,9 +349,9 @@ def simulate_batch(
         Runs per call into the parallel kernel, and per progress update (default: about 1/100 of N,
         at least 1024).
     lanes : int, optional
-        Summaries only: runs advanced in lock step per block, so that the step vectorises across
-        runs (default :data:`dipc.engine.LANES` = 16); 1 runs each trajectory on its own (the
-        single-run engine).  The summaries are the same bit for bit; trajectories
+        Summaries only: runs advanced together in lock step, so that the step vectorises across
+        runs; a lane whose run ends takes the next run (default :data:`dipc.engine.LANES` = 16);
+        1 runs each trajectory on its own (the single-run engine).  The summaries are the same bit for bit; trajectories
         (``summaries_only=False``) always run one by one.
 
     Returns

@@ -26,15 +26,16 @@ compilation only: the loops become straight-line code.
 
 Batch lanes
 -----------
-A summaries-only batch advances blocks of :data:`LANES` runs in lock step (:func:`_lanes_block`):
-every per-run quantity of a block lives in one workspace array indexed ``[row, lane]``, and each
-phase of a step (measure and check; sin/cos; control law; force; RK4) is a loop over the lanes
-that calls the same kernels as :func:`_run`.  With the kernels inlined, LLVM vectorises the law
+A summaries-only batch sends queues of runs through :data:`LANES` lanes in lock step
+(:func:`_lanes_queue`): every per-lane quantity lives in one workspace array indexed
+``[row, lane]``, and each phase of a step (measure and check; sin/cos; control law; force; RK4)
+is a loop over the lanes that calls the same kernels as :func:`_run`.  Each lane keeps its own
+sample index; a lane whose run ends writes the run's summary and takes the next run of the queue.  With the kernels inlined, LLVM vectorises the law
 and RK4 loops across lanes (4 doubles per AVX2 instruction).  The RK4 lanes use the branch-free
 polynomial stage shifts of :func:`dipc.kernels.rk4_stages`; a lane whose stage offsets reach
 ``SHIFT_POLY_MAX`` is redone by :func:`dipc.kernels.rk4_step_t`, which is exactly what the
-single-run loop computes, so the summaries equal :func:`_run`'s bit for bit (tested).  A block
-runs until its last run ends; ended lanes are frozen (computed, not committed).
+single-run loop computes, so the summaries equal :func:`_run`'s bit for bit (tested).  Lanes
+without a run (the end of a queue) are computed, not committed.
 
 Numerics
 --------
@@ -150,7 +151,7 @@ def _jit(parallel: bool = False, **kw):
 #: LLVM's inlining threshold while the engine's entry points compile.  numba compiles every kernel
 #: as a function of its own and LLVM's default threshold (250) leaves the larger ones (the RK4 step,
 #: the laws) as calls; inlined, the loops become straight-line code that the loop vectoriser can turn
-#: into SIMD across the lanes of a batch block, and the single-run loop drops the call overhead.
+#: into SIMD across the lanes of a batch, and the single-run loop drops the call overhead.
 INLINE_THRESHOLD = 5000
 
 
@@ -572,10 +573,10 @@ def _batch(count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, 
 # lock-step lanes: W runs advanced together so that LLVM vectorises the step across runs
 # ------------------------------------------------------------------------------------------
 
-#: Runs per lock-step block of the summaries-only batch (:func:`run_batch` ``lanes``).
+#: Lanes (runs advanced together) of the summaries-only batch (:func:`run_batch` ``lanes``).
 LANES = 16
 
-# Rows of a block's workspace (rows x lanes): every per-lane quantity lives in one array, indexed
+# Rows of the lanes' workspace (rows x lanes): every per-lane quantity lives in one array, indexed
 # [row, lane], so that each lane loop reads and writes unit-stride rows of a single array (the
 # loop vectoriser then needs no run-time alias checks between arrays).
 _WX = 0  # state (6)
