@@ -40,6 +40,7 @@ from numpy.typing import NDArray
 from . import engine
 from .controllers.base import ControllerBase
 from .params import DIPCParams
+from .params import check_finite, check_positive
 from .simulate import _check_settings
 
 __all__ = ["simulate_batch", "BatchResult", "KernelDisturbance", "derive_seeds", "stack_controllers",
@@ -71,14 +72,12 @@ class KernelDisturbance:
 
     def __post_init__(self) -> None:
         for f in fields(self):
+            name = f"KernelDisturbance.{f.name}"
             v = getattr(self, f.name)
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) or not math.isfinite(v):
-                raise ValueError(f"KernelDisturbance.{f.name} must be a finite number, got {v!r}")
-            object.__setattr__(self, f.name, float(v))
-        if self.noise_std < 0:
-            raise ValueError(f"KernelDisturbance.noise_std must be >= 0, got {self.noise_std!r}")
-        if self.pulse_width < 0:
-            raise ValueError(f"KernelDisturbance.pulse_width must be >= 0, got {self.pulse_width!r}")
+            if f.name in ("noise_std", "pulse_width"):
+                object.__setattr__(self, f.name, check_positive(name, v, allow_zero=True))
+            else:
+                object.__setattr__(self, f.name, check_finite(name, v))
 
     @classmethod
     def from_profile(cls, name: str, **params) -> "KernelDisturbance":

@@ -48,6 +48,24 @@ _DESCRIPTIONS: dict[str, str] = {
 }
 
 
+def check_finite(name: str, value: float) -> float:
+    """``value`` as a float; ``ValueError`` naming ``name`` unless it is a finite real number."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return value
+
+
+def check_positive(name: str, value: float, *, allow_zero: bool = False) -> float:
+    """:func:`check_finite`, and ``value > 0`` (``>= 0`` with ``allow_zero``)."""
+    value = check_finite(name, value)
+    if value < 0.0 or (value == 0.0 and not allow_zero):
+        raise ValueError(f"{name} must be {'non-negative' if allow_zero else 'positive'}, got {value!r}")
+    return value
+
+
 @dataclass(frozen=True, slots=True)
 class DIPCParams:
     """Physical parameters of the DIPC (SI units), frozen and validated.
@@ -99,14 +117,7 @@ class DIPCParams:
             value = getattr(self, f.name)
             if value is None and f.name in ("r1", "r2"):
                 continue
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-                raise ValueError(f"DIPCParams.{f.name} must be a real number, got {value!r}")
-            value = float(value)
-            if not math.isfinite(value):
-                raise ValueError(f"DIPCParams.{f.name} must be finite, got {value!r}")
-            if value <= 0.0:
-                raise ValueError(f"DIPCParams.{f.name} must be positive, got {value!r}")
-            object.__setattr__(self, f.name, value)
+            object.__setattr__(self, f.name, check_positive(f"DIPCParams.{f.name}", value))
         if self.r1 is None:
             object.__setattr__(self, "r1", self.L1 / 2.0)
         if self.r2 is None:

@@ -19,7 +19,7 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 import numpy as np
 
 from .. import kernels
-from ..params import DIPCParams
+from ..params import DIPCParams, check_finite, check_positive  # noqa: F401 (re-exported)
 
 __all__ = ["Controller", "ControllerBase", "ParamSpec", "parse_vector", "check_positive", "check_finite"]
 
@@ -53,22 +53,6 @@ def parse_vector(text: str, n: int, name: str) -> tuple[float, ...]:
         if not math.isfinite(v):
             raise ValueError(f"{name} must be finite, got {text!r}")
     return values
-
-
-def check_finite(name: str, value: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise ValueError(f"{name} must be a real number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return value
-
-
-def check_positive(name: str, value: float, *, allow_zero: bool = False) -> float:
-    value = check_finite(name, value)
-    if value < 0.0 or (value == 0.0 and not allow_zero):
-        raise ValueError(f"{name} must be {'non-negative' if allow_zero else 'positive'}, got {value!r}")
-    return value
 
 
 @dataclass(frozen=True)
