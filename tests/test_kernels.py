@@ -13,10 +13,11 @@ from dipc import kernels
 P = dipc.DIPCParams().as_array()
 
 
-@pytest.mark.parametrize("d", [0.0, 1e-9, -3e-4, 1e-3, 0.0499, -0.0501, 0.3, -2.0])
-def test_shift_sincos_matches_libm(d):
+@pytest.mark.parametrize("d", [0.0, 1e-9, -3e-4, 1e-3, 0.02, 0.0499, -0.0499])
+def test_shift_sincos_poly_matches_libm_below_its_limit(d):
+    assert abs(d) < kernels.SHIFT_POLY_MAX
     for a in np.linspace(-3.0, 3.0, 13):
-        s, c = kernels.shift_sincos(math.sin(a), math.cos(a), d)
+        s, c = kernels.shift_sincos_poly(math.sin(a), math.cos(a), d)
         assert s == pytest.approx(math.sin(a + d), abs=4e-16)
         assert c == pytest.approx(math.cos(a + d), abs=4e-16)
 

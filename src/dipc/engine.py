@@ -812,8 +812,7 @@ def _lanes_queue(lo, hi, W, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps,
         elif kind == kernels.KIND_SMC:
             _lanes_law(kernels.KIND_SMC, WS, W)
         elif kind == kernels.KIND_NONE:
-            for j in range(W):
-                WS[_WUC, j] = 0.0
+            _lanes_law(kernels.KIND_NONE, WS, W)
         else:
             _lanes_law(-1, WS, W)
         if has_d or has_dp:

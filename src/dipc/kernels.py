@@ -217,17 +217,6 @@ def shift_sincos_poly(s, c, d):
 
 
 @register_jitable
-def shift_sincos(s, c, d):
-    """``(sin(a + d), cos(a + d))`` from ``s = sin a``, ``c = cos a``: :func:`shift_sincos_poly`
-    for ``|d| < SHIFT_POLY_MAX``, the angle-sum identities with libm's ``sin d``, ``cos d`` beyond."""
-    if abs(d) < SHIFT_POLY_MAX:
-        return shift_sincos_poly(s, c, d)
-    sd = math.sin(d)
-    cd = math.cos(d)
-    return s * cd + c * sd, c * cd - s * sd
-
-
-@register_jitable
 def _derivative_at(x, u, P, s1, c1, s2, c2):
     return derivative_t(x, u, P, s1, c1, s2, c2, s1 * c2 - c1 * s2, c1 * c2 + s1 * s2)
 
