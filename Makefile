@@ -6,12 +6,12 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: install reproduce reproduce-quick test bench clean
+.PHONY: install reproduce reproduce-quick lint test bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test,bench]"
+	$(BIN)/python -m pip install --quiet -e ".[test,all]"
 	touch $(STAMP)
 
 install: $(STAMP)
@@ -22,7 +22,11 @@ reproduce: $(STAMP)
 reproduce-quick: $(STAMP)
 	$(BIN)/dipc reproduce --quick --out results-quick
 
-test: $(STAMP)
+lint: $(STAMP)
+	$(BIN)/ruff check src tests scripts
+	$(BIN)/ruff format --check src tests scripts
+
+test: $(STAMP) lint
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q
 
 bench: $(STAMP)

@@ -27,7 +27,7 @@ def _section(md: str, heading: str) -> str:
     lines = md.splitlines()
     start = next(i for i, line in enumerate(lines) if line.strip() == heading)
     body = []
-    for line in lines[start + 1:]:
+    for line in lines[start + 1 :]:
         if line.startswith("#"):
             break
         body.append(line)

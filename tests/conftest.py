@@ -64,11 +64,13 @@ def random_params(rng: np.random.Generator) -> dipc.DIPCParams:
 
 def random_state(rng: np.random.Generator, angle: float = np.pi, rate: float = 5.0) -> np.ndarray:
     """A random state: cart in [-1, 1] m, |velocity| <= rate, |angle| <= angle."""
-    return np.array([
-        rng.uniform(-1.0, 1.0),
-        rng.uniform(-rate, rate),
-        rng.uniform(-angle, angle),
-        rng.uniform(-rate, rate),
-        rng.uniform(-angle, angle),
-        rng.uniform(-rate, rate),
-    ])
+    return np.array(
+        [
+            rng.uniform(-1.0, 1.0),
+            rng.uniform(-rate, rate),
+            rng.uniform(-angle, angle),
+            rng.uniform(-rate, rate),
+            rng.uniform(-angle, angle),
+            rng.uniform(-rate, rate),
+        ]
+    )

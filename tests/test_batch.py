@@ -30,8 +30,13 @@ def _close(a, b, tol=1e-9):
     return abs(a - b) <= tol * max(1.0, abs(a))
 
 
-CONTROLLERS = {"none": None, "lqr": dipc.LQR(), "dbsmc": dipc.DBSMC(), "dbsmc-Delta0": dipc.DBSMC(Delta=0.0),
-               "smc": dipc.SMC()}
+CONTROLLERS = {
+    "none": None,
+    "lqr": dipc.LQR(),
+    "dbsmc": dipc.DBSMC(),
+    "dbsmc-Delta0": dipc.DBSMC(Delta=0.0),
+    "smc": dipc.SMC(),
+}
 
 
 @pytest.mark.parametrize("name", list(CONTROLLERS))
@@ -49,9 +54,9 @@ def test_batch_equals_single_path_and_numpy_metrics(name):
         assert res.status_names[i] == single.status
         assert (single.t_fail is None and np.isnan(res.t_fail[i])) or single.t_fail == res.t_fail[i]
         assert len(single.t) == k + 1
-        assert np.max(np.abs(res.x[i, :k + 1] - single.x)) <= 1e-12
-        assert np.max(np.abs(res.u[i, :k + 1] - single.u)) <= 1e-12
-        assert np.all(np.isnan(res.x[i, k + 1:]))
+        assert np.max(np.abs(res.x[i, : k + 1] - single.x)) <= 1e-12
+        assert np.max(np.abs(res.u[i, : k + 1] - single.u)) <= 1e-12
+        assert np.all(np.isnan(res.x[i, k + 1 :]))
         np.testing.assert_allclose(res.x_final[i], single.x[-1], rtol=0, atol=1e-12)
         ref = run_metrics(single)
         got = res.summary(i)
@@ -100,8 +105,9 @@ def test_per_run_params_gains_and_mixed_kinds():
         single = dipc.simulate(ctrls[i], PAPER_X0, params=plants[i], t_final=0.5, method="numpy")
         assert np.max(np.abs(res.x[i] - single.x)) <= 1e-12
     kinds, cps = stack_controllers(ctrls)
-    res2 = simulate_batch((kinds, cps), PAPER_X0, params=np.stack([p.as_array() for p in plants]), t_final=0.5,
-                          summaries_only=False)
+    res2 = simulate_batch(
+        (kinds, cps), PAPER_X0, params=np.stack([p.as_array() for p in plants]), t_final=0.5, summaries_only=False
+    )
     np.testing.assert_array_equal(res.x, res2.x)
 
 
@@ -155,16 +161,19 @@ def test_initial_failure_and_divergence_codes():
     assert res.metrics["peak_u"][0] == 0.0
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    ({"x0s": np.zeros(5)}, "x0s"),
-    ({"x0s": np.zeros((2, 6)), "params": np.ones((3, 10))}, "disagree"),
-    ({"decimate": 7}, "decimate"),
-    ({"u_max": -1.0}, "u_max"),
-    ({"disturbance": np.zeros(3)}, "disturbance"),
-    ({"t_final": -1.0}, "t_final"),
-    ({"bands": [1.0]}, "bands"),
-    ({"n_runs": 0}, "n_runs"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"x0s": np.zeros(5)}, "x0s"),
+        ({"x0s": np.zeros((2, 6)), "params": np.ones((3, 10))}, "disagree"),
+        ({"decimate": 7}, "decimate"),
+        ({"u_max": -1.0}, "u_max"),
+        ({"disturbance": np.zeros(3)}, "disturbance"),
+        ({"t_final": -1.0}, "t_final"),
+        ({"bands": [1.0]}, "bands"),
+        ({"n_runs": 0}, "n_runs"),
+    ],
+)
 def test_bad_arguments(kwargs, match):
     args = {"x0s": PAPER_X0, "t_final": 0.1, **kwargs}
     x0s = args.pop("x0s")
@@ -208,8 +217,15 @@ def _mixed_batch(n=53, seed=5):
     P = np.tile(dipc.DIPCParams().as_array(), (n, 1))
     P[:, 1] *= rng.uniform(0.8, 1.2, n)
     dist = [KernelDisturbance(noise_std=float(rng.uniform(0.0, 3.0)), sin_amp=1.0, sin_freq=0.5) for _ in range(n)]
-    return dict(controllers=(kinds, cps), x0s=x0s, params=P, disturbance=dist, seed=9,
-                u_max=rng.uniform(10.0, 40.0, n), track_limit=2.5)
+    return dict(
+        controllers=(kinds, cps),
+        x0s=x0s,
+        params=P,
+        disturbance=dist,
+        seed=9,
+        u_max=rng.uniform(10.0, 40.0, n),
+        track_limit=2.5,
+    )
 
 
 @pytest.mark.parametrize("substeps", [1, 2])
@@ -285,8 +301,9 @@ def _packed_multiplies(tmp_path, *argv):
     import sys
 
     env = {**os.environ, "DIPC_CACHE_DIR": str(tmp_path)}
-    out = subprocess.run([sys.executable, "-c", _ASM_PROBE, *argv], env=env, capture_output=True, text=True,
-                         check=True, timeout=600)
+    out = subprocess.run(
+        [sys.executable, "-c", _ASM_PROBE, *argv], env=env, capture_output=True, text=True, check=True, timeout=600
+    )
     packed, scalar = map(int, out.stdout.split())
     return packed, scalar
 

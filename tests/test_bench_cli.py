@@ -30,18 +30,43 @@ def test_bench_quick_json(tmp_path, capsys):
 
 def test_bench_sizes_and_skip(tmp_path):
     out = tmp_path / "b.json"
-    assert main(["bench", "--t-final", "0.05", "--n-batch", "8", "--repeats", "1", "--slow-repeats", "1",
-                 "--law-calls", "1000", "--skip", "python-control", "--skip", "numpy", "--no-progress",
-                 "--json", str(out)]) == 0
+    assert (
+        main(
+            [
+                "bench",
+                "--t-final",
+                "0.05",
+                "--n-batch",
+                "8",
+                "--repeats",
+                "1",
+                "--slow-repeats",
+                "1",
+                "--law-calls",
+                "1000",
+                "--skip",
+                "python-control",
+                "--skip",
+                "numpy",
+                "--no-progress",
+                "--json",
+                str(out),
+            ]
+        )
+        == 0
+    )
     assert [r["method"] for r in json.loads(out.read_text())] == ["solve_ivp", "compiled", "compiled-batch"]
 
 
-@pytest.mark.parametrize("argv", [
-    ["bench", "--json", "x.txt"],
-    ["bench", "--n-batch", "0"],
-    ["bench", "--t-final", "0.0015"],
-    ["bench", "--skip", "nope"],
-])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["bench", "--json", "x.txt"],
+        ["bench", "--n-batch", "0"],
+        ["bench", "--t-final", "0.0015"],
+        ["bench", "--skip", "nope"],
+    ],
+)
 def test_bench_bad_input_exit_2(argv, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     try:

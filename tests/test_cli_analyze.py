@@ -41,12 +41,15 @@ def test_analyze_plant_mismatch_changes_eigenvalues(tmp_path):
     assert ea != eb
 
 
-@pytest.mark.parametrize("argv", [
-    ["analyze", "--controller", "dbsmc", "--set", "zu1=2"],
-    ["analyze", "--controller", "dbsmc", "--param", "J1=0"],
-    ["analyze", "--controller", "pid"],
-    ["analyze", "--controller", "lqr", "--json", "/nonexistent/a.json"],
-])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["analyze", "--controller", "dbsmc", "--set", "zu1=2"],
+        ["analyze", "--controller", "dbsmc", "--param", "J1=0"],
+        ["analyze", "--controller", "pid"],
+        ["analyze", "--controller", "lqr", "--json", "/nonexistent/a.json"],
+    ],
+)
 def test_analyze_bad_input(argv, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err

@@ -84,7 +84,7 @@ def test_simulate_csv_matches_json(tmp_path):
         np.testing.assert_array_equal(data[:, i], np.array(doc[name]))
     text = "\n".join(meta)
     assert meta and all(line.startswith("# ") for line in meta)
-    assert "status: \"ok\"" in text or "status: ok" in text
+    assert 'status: "ok"' in text or "status: ok" in text
     for key in ("dipc_version", "plant", "controller", "integration", "seed"):
         assert f"# {key}:" in text, key
 
@@ -120,8 +120,7 @@ def test_set_changes_controller(tmp_path):
 def test_config_file_and_override(tmp_path):
     cfg = tmp_path / "run.toml"
     cfg.write_text(
-        "[plant]\nm_c = 1.0\n\n[controller]\nname = \"lqr\"\nR = 0.01\n\n"
-        "[simulation]\nt_final = 0.5\nphi1 = 0.05\n"
+        '[plant]\nm_c = 1.0\n\n[controller]\nname = "lqr"\nR = 0.01\n\n[simulation]\nt_final = 0.5\nphi1 = 0.05\n'
     )
     out = tmp_path / "run.json"
     assert run_cli(["simulate", "--quiet", "--config", str(cfg), "--output", str(out)]) == 0
@@ -132,8 +131,27 @@ def test_config_file_and_override(tmp_path):
     assert meta["integration"]["t_final"] == 0.5 and len(doc["t"]) == 501
     assert doc["phi1"][0] == 0.05
 
-    assert run_cli(["simulate", "--quiet", "--config", str(cfg), "--param", "m_c=1.3", "--t-final", "0.2",
-                    "--phi1", "0.02", "--set", "R=0.02", "--output", str(out)]) == 0
+    assert (
+        run_cli(
+            [
+                "simulate",
+                "--quiet",
+                "--config",
+                str(cfg),
+                "--param",
+                "m_c=1.3",
+                "--t-final",
+                "0.2",
+                "--phi1",
+                "0.02",
+                "--set",
+                "R=0.02",
+                "--output",
+                str(out),
+            ]
+        )
+        == 0
+    )
     doc = json.loads(out.read_text())
     meta = doc["metadata"]
     assert meta["plant"]["m_c"] == 1.3
@@ -143,9 +161,24 @@ def test_config_file_and_override(tmp_path):
 
     # --controller overrides the config's controller name
     cfg2 = tmp_path / "name_only.toml"
-    cfg2.write_text("[controller]\nname = \"lqr\"\n\n[simulation]\nt_final = 0.1\n")
-    assert run_cli(["simulate", "--quiet", "--config", str(cfg2), "--controller", "dbsmc", "--set", "c2=6",
-                    "--output", str(out)]) == 0
+    cfg2.write_text('[controller]\nname = "lqr"\n\n[simulation]\nt_final = 0.1\n')
+    assert (
+        run_cli(
+            [
+                "simulate",
+                "--quiet",
+                "--config",
+                str(cfg2),
+                "--controller",
+                "dbsmc",
+                "--set",
+                "c2=6",
+                "--output",
+                str(out),
+            ]
+        )
+        == 0
+    )
     meta = json.loads(out.read_text())["metadata"]
     assert meta["controller"]["name"] == "dbsmc" and meta["controller"]["params"]["c2"] == 6.0
 

@@ -24,21 +24,21 @@ def _sat(v):
 def dbsmc_by_hand(x, c: DBSMC, model: dipc.DIPCParams) -> float:
     """Eq. (10)-(25) evaluated directly, with f2, g2 from the matrix form (LAPACK solve)."""
     e0, e1, e2 = x[0] - c.yd0, x[2] - c.yd1, x[4] - c.yd2
-    s0 = c.c0 * e0 + x[1]                                   # eq. 14
-    zD1 = _sat(s0 / c.Dz1) * c.zu1                          # eq. 22
-    sd1 = c.c1 * (e1 - zD1) + x[3]                          # eq. 21
-    zD2 = _sat(sd1 / c.Dz2) * c.zu2                         # eq. 24
-    sd2 = c.c2 * (e2 - zD2) + x[5]                          # eq. 23
+    s0 = c.c0 * e0 + x[1]  # eq. 14
+    zD1 = _sat(s0 / c.Dz1) * c.zu1  # eq. 22
+    sd1 = c.c1 * (e1 - zD1) + x[3]  # eq. 21
+    zD2 = _sat(sd1 / c.Dz2) * c.zu2  # eq. 24
+    sd2 = c.c2 * (e2 - zD2) + x[5]  # eq. 23
     f, g = dipc.affine_terms(x, model)
     f2, g2 = f[2], g[2]
     sw = _sat(sd2 / c.Delta) if c.Delta > 0 else float(np.sign(sd2))
-    return (-f2 - e2 - c.c2 * x[5]) / g2 + (0.0 - c.c3 * sd2) / g2 - c.C * sw / g2   # eq. 25
+    return (-f2 - e2 - c.c2 * x[5]) / g2 + (0.0 - c.c3 * sd2) / g2 - c.C * sw / g2  # eq. 25
 
 
 STATES = [
     PAPER_X0,
     np.array([0.1, -0.2, 0.05, 0.3, -0.04, -0.5]),
-    np.array([-0.5, 1.0, -0.2, -1.0, 0.1, 2.0]),        # s0 outside its boundary layer -> z saturates
+    np.array([-0.5, 1.0, -0.2, -1.0, 0.1, 2.0]),  # s0 outside its boundary layer -> z saturates
     np.array([2.0, 3.0, 0.15, 2.0, -0.1, 1.0]),
 ]
 
@@ -161,7 +161,17 @@ def test_dbsmc_validation(kwargs, match):
 def test_paper_gain_defaults():
     c = DBSMC()
     assert (c.c0, c.c1, c.c2, c.c3, c.C, c.Delta, c.Dz1, c.Dz2, c.zu1, c.zu2) == (
-        0.2, 1.0, 6.5, 1.0, 6.0, 5.0, 5.0, 5.0, 0.92, 0.92)
+        0.2,
+        1.0,
+        6.5,
+        1.0,
+        6.0,
+        5.0,
+        5.0,
+        5.0,
+        0.92,
+        0.92,
+    )
 
 
 def test_controllers_are_stateless_and_frozen():
@@ -176,6 +186,7 @@ def test_controllers_are_stateless_and_frozen():
 
 
 # ---------------------------------------------------------------- LQR
+
 
 def test_lqr_scalar_closed_form():
     # x_dot = a x + b u:  S = R (a + sqrt(a^2 + b^2 Q / R)) / b^2,  K = b S / R
@@ -215,6 +226,7 @@ def test_lqr_settings_and_errors():
 
 # ---------------------------------------------------------------- SMC
 
+
 def test_smc_surface_has_requested_sliding_poles():
     c = SMC(poles=(-1.0, -2.0, -3.0, -4.0, -5.0))
     A, B = dipc.linearize(P)
@@ -243,6 +255,7 @@ def test_smc_validation():
 
 
 # ---------------------------------------------------------------- closed-loop analysis
+
 
 @pytest.mark.parametrize("controller", [DBSMC(), DBSMC(Delta=1.0, c0=0.5), LQR(), SMC()], ids=lambda c: c.name)
 def test_closed_loop_matches_finite_difference_of_vector_field(controller):

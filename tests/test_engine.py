@@ -117,8 +117,12 @@ def test_profiles_match_dipc_disturbances():
     from dipc import disturbances
     from dipc.batch import KernelDisturbance
 
-    for name, params in (("sinusoid", {}), ("sinusoid", {"amplitude": 3.0, "freq": 0.7, "phase": 0.3}),
-                         ("bias", {"t_on": 0.25}), ("pulse", {"t_on": 0.1, "width": 0.05})):
+    for name, params in (
+        ("sinusoid", {}),
+        ("sinusoid", {"amplitude": 3.0, "freq": 0.7, "phase": 0.3}),
+        ("bias", {"t_on": 0.25}),
+        ("pulse", {"t_on": 0.1, "width": 0.05}),
+    ):
         ref = disturbances.make_disturbance(name, 0.5, 1e-3, **params)
         got = KernelDisturbance.from_profile(name, **params).series(0.5, 1e-3)
         np.testing.assert_allclose(got, ref, rtol=0, atol=1e-13)
@@ -165,8 +169,9 @@ def test_edit_of_kernels_invalidates_compiled_cache(tmp_path):
     env.pop("NUMBA_CACHE_DIR", None)
 
     def probe():
-        out = subprocess.run([sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True, check=True,
-                             cwd=tmp_path)
+        out = subprocess.run(
+            [sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True, check=True, cwd=tmp_path
+        )
         err, key = out.stdout.split()
         return float(err), key
 

@@ -71,7 +71,7 @@ def test_overshoot_and_undershoot():
 def test_settling_time_cases():
     t = np.arange(6) * 0.1
     assert M.settling_time(t, [0.5, 0.2, 0.005, 0.02, 0.001, 0.0], 0.01) == pytest.approx(0.4)
-    assert M.settling_time(t, [0.001] * 6, 0.01) == 0.0           # never outside
+    assert M.settling_time(t, [0.001] * 6, 0.01) == 0.0  # never outside
     assert M.settling_time(t, [0.5, 0.0, 0.0, 0.0, 0.0, 0.5], 0.01) is None  # outside at the end
     # the band is strict: |y| == band counts as inside
     assert M.settling_time(t, [0.5, 0.01, 0.01, 0.0, 0.0, 0.0], 0.01) == pytest.approx(0.1)

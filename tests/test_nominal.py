@@ -19,9 +19,9 @@ def _run(controller):
 def test_dbsmc_paper_gains():
     r, m = _run(dipc.DBSMC())
     assert r.status == "ok"
-    assert 23.5 < m["peak_u"] < 26.0                       # paper: about 25 N
-    assert m["settling_x0"] is None                        # cart not within 0.01 m at 20 s
-    assert 0.005 < abs(r.x[-1, 0]) < 0.03                  # ... but still slowly converging
+    assert 23.5 < m["peak_u"] < 26.0  # paper: about 25 N
+    assert m["settling_x0"] is None  # cart not within 0.01 m at 20 s
+    assert 0.005 < abs(r.x[-1, 0]) < 0.03  # ... but still slowly converging
     assert 0.5 < m["settling_phi1"] < 1.5
     assert 0.5 < m["settling_phi2"] < 1.5
 
@@ -31,7 +31,7 @@ def test_dbsmc_pure_sign_limit_cycle():
     assert r.status == "ok"
     assert m["settling_x0"] is None and m["settling_phi1"] is None and m["settling_phi2"] is None
     assert m["peak_u"] > 80.0
-    assert m["chattering"] > 1000.0                         # the relay switches continuously
+    assert m["chattering"] > 1000.0  # the relay switches continuously
     # bounded: it oscillates over the last 5 s without falling
     tail = r.x[r.t >= 15.0]
     assert np.ptp(tail[:, 2]) > 0.1

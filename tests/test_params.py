@@ -82,8 +82,9 @@ def test_replace_works_and_validates():
 
 def test_rho_follows_fields():
     p = DIPCParams(m_c=1.0, m_p1=2.0, m_p2=3.0, L1=0.5, L2=0.4, r1=0.2, r2=0.1, J1=0.01, J2=0.02)
-    assert p.rho == pytest.approx((6.0, 2 * 0.2 + 3 * 0.5, 3 * 0.1, 2 * 0.04 + 3 * 0.25 + 0.01, 3 * 0.5 * 0.1,
-                                   3 * 0.01 + 0.02), rel=1e-15)
+    assert p.rho == pytest.approx(
+        (6.0, 2 * 0.2 + 3 * 0.5, 3 * 0.1, 2 * 0.04 + 3 * 0.25 + 0.01, 3 * 0.5 * 0.1, 3 * 0.01 + 0.02), rel=1e-15
+    )
 
 
 @pytest.mark.parametrize("p", [DIPCParams(), DIPCParams(m_c=1.234567890123, r1=0.1, J2=1e-5, g=1.62)])

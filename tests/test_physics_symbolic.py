@@ -45,9 +45,13 @@ def lagrange():
     c2 = j2 + sp.Matrix([r2 * sp.sin(p2), r2 * sp.cos(p2)])  # COM of link 2
     v1 = c1.diff(t)
     v2 = c2.diff(t)
-    T = (sp.Rational(1, 2) * m_c * qd[0] ** 2
-         + sp.Rational(1, 2) * m_p1 * (v1.T * v1)[0] + sp.Rational(1, 2) * J1 * qd[1] ** 2
-         + sp.Rational(1, 2) * m_p2 * (v2.T * v2)[0] + sp.Rational(1, 2) * J2 * qd[2] ** 2)
+    T = (
+        sp.Rational(1, 2) * m_c * qd[0] ** 2
+        + sp.Rational(1, 2) * m_p1 * (v1.T * v1)[0]
+        + sp.Rational(1, 2) * J1 * qd[1] ** 2
+        + sp.Rational(1, 2) * m_p2 * (v2.T * v2)[0]
+        + sp.Rational(1, 2) * J2 * qd[2] ** 2
+    )
     V = g * (m_p1 * c1[1] + m_p2 * c2[1])
     L = T - V
     eqs = [sp.diff(sp.diff(L, qd[i]), t) - sp.diff(L, q[i]) for i in range(3)]  # = Q_i = (u, 0, 0)

@@ -19,10 +19,21 @@ from dipc.reproduce.studies import Config, Run, metrics_columns, metrics_row, pl
 from dipc.reproduce.table2 import PAPER_TABLE2, TABLE2_COLUMNS
 
 TABLES = ("metrics.csv", "table2.csv", "table2.md", "table2_sensitivity.csv", "claims.md", "claims.csv")
-PAPER_FIGS = ("fig03_cart.png", "fig04_pendulum1.png", "fig05_pendulum2.png", "fig06_control.png",
-              "fig07_mass_cart.png", "fig08_mass_phi1.png", "fig09_mass_phi2.png", "fig10_ic_cart.png",
-              "fig11_ic_phi1.png", "fig12_ic_phi2.png", "fig13_dist_cart.png", "fig14_dist_phi1.png",
-              "fig15_dist_phi2.png")
+PAPER_FIGS = (
+    "fig03_cart.png",
+    "fig04_pendulum1.png",
+    "fig05_pendulum2.png",
+    "fig06_control.png",
+    "fig07_mass_cart.png",
+    "fig08_mass_phi1.png",
+    "fig09_mass_phi2.png",
+    "fig10_ic_cart.png",
+    "fig11_ic_phi1.png",
+    "fig12_ic_phi2.png",
+    "fig13_dist_cart.png",
+    "fig14_dist_phi1.png",
+    "fig15_dist_phi2.png",
+)
 
 
 @pytest.fixture(scope="module")

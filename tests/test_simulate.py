@@ -66,12 +66,14 @@ def _order(hs, errs):
 def test_rk4_order_plant(params):
     """Error at t = 2 s against a tight DOP853 solution scales as h^4."""
     T = 2.0
-    sol = solve_ivp(lambda _t, y: dipc.dynamics(y, 0.0, params), (0.0, T), HANGING, method="DOP853",
-                    rtol=1e-13, atol=1e-13)
+    sol = solve_ivp(
+        lambda _t, y: dipc.dynamics(y, 0.0, params), (0.0, T), HANGING, method="DOP853", rtol=1e-13, atol=1e-13
+    )
     ref = sol.y[:, -1]
     hs = np.array([0.01, 0.005, 0.0025, 0.00125])
-    errs = [np.max(np.abs(_integrate(HANGING, 0.0, params.as_array(), h, int(round(T / h)), "numpy") - ref))
-            for h in hs]
+    errs = [
+        np.max(np.abs(_integrate(HANGING, 0.0, params.as_array(), h, int(round(T / h)), "numpy") - ref)) for h in hs
+    ]
     assert abs(_order(hs, errs) - 4.0) <= 0.3, errs
 
 

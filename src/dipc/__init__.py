@@ -29,11 +29,33 @@ from .params import DIPCParams
 from .simulate import SimResult, simulate, simulate_reference
 
 __all__ = [
-    "__version__", "DIPCParams", "dynamics", "simulate", "simulate_reference", "SimResult",
-    "mass_matrix", "coriolis_matrix", "gravity_vector", "input_matrix", "accelerations", "affine_terms",
-    "energy", "linearize", "STATE_NAMES", "STATE_UNITS", "UPRIGHT",
-    "CONTROLLERS", "DBSMC", "LQR", "SMC", "NoControl", "lqr_design", "make_controller",
-    "simulate_batch", "BatchResult", "KernelDisturbance",
+    "__version__",
+    "DIPCParams",
+    "dynamics",
+    "simulate",
+    "simulate_reference",
+    "SimResult",
+    "mass_matrix",
+    "coriolis_matrix",
+    "gravity_vector",
+    "input_matrix",
+    "accelerations",
+    "affine_terms",
+    "energy",
+    "linearize",
+    "STATE_NAMES",
+    "STATE_UNITS",
+    "UPRIGHT",
+    "CONTROLLERS",
+    "DBSMC",
+    "LQR",
+    "SMC",
+    "NoControl",
+    "lqr_design",
+    "make_controller",
+    "simulate_batch",
+    "BatchResult",
+    "KernelDisturbance",
 ]
 
 _LAZY = {"simulate_batch", "BatchResult", "KernelDisturbance"}  # dipc.batch loads the compiled engine

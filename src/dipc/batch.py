@@ -31,20 +31,19 @@ Example
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from . import engine
 from .controllers.base import ControllerBase
-from .params import DIPCParams
-from .params import check_finite, check_positive
+from .params import DIPCParams, check_finite, check_positive
 from .simulate import _check_settings
 
-__all__ = ["simulate_batch", "BatchResult", "KernelDisturbance", "derive_seeds", "stack_controllers",
-           "STATUS_NAMES"]
+__all__ = ["simulate_batch", "BatchResult", "KernelDisturbance", "derive_seeds", "stack_controllers", "STATUS_NAMES"]
 
 #: Status code -> name (1: a pendulum fell, 2: the cart left the track; both are "fell").
 STATUS_NAMES = ("ok", "fell", "fell", "diverged")
@@ -80,7 +79,7 @@ class KernelDisturbance:
                 object.__setattr__(self, f.name, check_finite(name, v))
 
     @classmethod
-    def from_profile(cls, name: str, **params) -> "KernelDisturbance":
+    def from_profile(cls, name: str, **params) -> KernelDisturbance:
         """The in-kernel form of a :mod:`dipc.disturbances` profile (its defaults included).
 
         ``noise`` there is filtered and rescaled over the whole run, which cannot be generated
@@ -89,19 +88,26 @@ class KernelDisturbance:
         from .disturbances import DEFAULTS
 
         if name == "noise":
-            raise ValueError("disturbance 'noise' (filtered, rescaled) cannot be generated in the kernel; "
-                             "use KernelDisturbance(noise_std=...) for white noise or pass precomputed arrays")
+            raise ValueError(
+                "disturbance 'noise' (filtered, rescaled) cannot be generated in the kernel; "
+                "use KernelDisturbance(noise_std=...) for white noise or pass precomputed arrays"
+            )
         if name not in DEFAULTS:
             raise ValueError(f"unknown disturbance {name!r}; choose from sinusoid, bias, pulse")
         p = {**DEFAULTS[name], **params}
         try:
             if name == "sinusoid":
-                return cls(sin_amp=p.pop("amplitude"), sin_freq=p.pop("freq"), sin_phase=p.pop("phase", 0.0),
-                           **_no_more(p, name))
+                return cls(
+                    sin_amp=p.pop("amplitude"),
+                    sin_freq=p.pop("freq"),
+                    sin_phase=p.pop("phase", 0.0),
+                    **_no_more(p, name),
+                )
             if name == "bias":
                 return cls(bias=p.pop("value"), bias_t_on=p.pop("t_on"), **_no_more(p, name))
-            return cls(pulse_height=p.pop("height"), pulse_t_on=p.pop("t_on"), pulse_width=p.pop("width"),
-                       **_no_more(p, name))
+            return cls(
+                pulse_height=p.pop("height"), pulse_t_on=p.pop("t_on"), pulse_width=p.pop("width"), **_no_more(p, name)
+            )
         except KeyError as exc:
             raise ValueError(f"disturbance {name!r}: missing parameter {exc}") from None
 
@@ -137,7 +143,7 @@ def stack_controllers(controllers) -> tuple[NDArray[np.int64], NDArray[np.float6
     width = max(cp.size for _, cp in specs)
     cps = np.zeros((len(specs), width))
     for i, (_, cp) in enumerate(specs):
-        cps[i, :cp.size] = cp
+        cps[i, : cp.size] = cp
     return np.array([k for k, _ in specs], dtype=np.int64), cps
 
 
@@ -193,9 +199,11 @@ class BatchResult:
     def summary(self, i: int) -> dict[str, Any]:
         """Run ``i`` as a dict: status, t_fail (None if ok), final state and metrics
         (``settling`` NaN -> None, as ``run_metrics``)."""
-        out: dict[str, Any] = {"status": STATUS_NAMES[int(self.code[i])],
-                               "t_fail": None if self.code[i] == 0 else float(self.t_fail[i]),
-                               "x_final": self.x_final[i].tolist()}
+        out: dict[str, Any] = {
+            "status": STATUS_NAMES[int(self.code[i])],
+            "t_fail": None if self.code[i] == 0 else float(self.t_fail[i]),
+            "x_final": self.x_final[i].tolist(),
+        }
         for name, arr in self.metrics.items():
             v = float(arr[i])
             out[name] = None if (name.startswith("settling") and math.isnan(v)) else v
@@ -222,8 +230,12 @@ def _controllers(controllers) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
     if controllers is None or isinstance(controllers, ControllerBase):
         kind, cp = engine.controller_spec(controllers)
         return np.array([kind], dtype=np.int64), cp[None].copy()
-    if isinstance(controllers, tuple) and len(controllers) == 2 and not isinstance(controllers[0], ControllerBase) \
-            and controllers[0] is not None:
+    if (
+        isinstance(controllers, tuple)
+        and len(controllers) == 2
+        and not isinstance(controllers[0], ControllerBase)
+        and controllers[0] is not None
+    ):
         kinds = np.atleast_1d(np.asarray(controllers[0], dtype=np.int64))
         cps = np.asarray(controllers[1], dtype=np.float64)
         cps = cps[None] if cps.ndim == 1 else cps
@@ -236,8 +248,10 @@ def _controllers(controllers) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
     try:
         seq = list(controllers)
     except TypeError:
-        raise ValueError(f"controllers must be a dipc controller, a sequence of them or (kinds, packed), "
-                         f"got {type(controllers).__name__}") from None
+        raise ValueError(
+            f"controllers must be a dipc controller, a sequence of them or (kinds, packed), "
+            f"got {type(controllers).__name__}"
+        ) from None
     for c in seq:
         if not engine.supports(c):
             raise ValueError(f"controllers: the batch engine needs dipc's controllers, got {type(c).__name__}")
@@ -273,14 +287,20 @@ def _disturbances(disturbance, n: int):
         return none_d, none_d
     if isinstance(disturbance, KernelDisturbance):
         return none_d, disturbance.packed()[None]
-    if isinstance(disturbance, (list, tuple)) and disturbance and all(isinstance(d, KernelDisturbance) for d in disturbance):
+    if (
+        isinstance(disturbance, (list, tuple))
+        and disturbance
+        and all(isinstance(d, KernelDisturbance) for d in disturbance)
+    ):
         return none_d, np.ascontiguousarray(np.stack([d.packed() for d in disturbance]))
     a = np.asarray(disturbance, dtype=np.float64)
     if a.ndim == 1:
         a = a[None]
     if a.ndim != 2 or a.shape[1] != n:
-        raise ValueError(f"disturbance array must have shape ({n},) or (N, {n}) (one sample per control period), "
-                         f"got {np.shape(disturbance)}")
+        raise ValueError(
+            f"disturbance array must have shape ({n},) or (N, {n}) (one sample per control period), "
+            f"got {np.shape(disturbance)}"
+        )
     if not np.all(np.isfinite(a)):
         raise ValueError("disturbance must be finite at every sample")
     return np.ascontiguousarray(a), none_d
@@ -380,9 +400,15 @@ def simulate_batch(
         if bands_a.size != 3 or not np.all(np.isfinite(bands_a)) or np.any(bands_a < 0):
             raise ValueError(f"bands must be 3 non-negative finite numbers (x0, phi1, phi2), got {bands!r}")
 
-    rows = {"controllers": kinds.shape[0], "controllers (packed)": cps.shape[0], "x0s": x0.shape[0],
-            "params": P.shape[0], "disturbance": max(ds.shape[0], dps.shape[0]), "u_max": u_maxs.shape[0],
-            "track_limit": track_limits.shape[0]}
+    rows = {
+        "controllers": kinds.shape[0],
+        "controllers (packed)": cps.shape[0],
+        "x0s": x0.shape[0],
+        "params": P.shape[0],
+        "disturbance": max(ds.shape[0], dps.shape[0]),
+        "u_max": u_maxs.shape[0],
+        "track_limit": track_limits.shape[0],
+    }
     noisy = bool(np.any(dps[:, engine.DIST_FIELDS.index("noise_std")] != 0.0)) if dps.shape[1] else False
     seeds_a = None
     if seeds is not None:
@@ -448,10 +474,27 @@ def simulate_batch(
     try:
         for lo in range(0, N, chunk):
             hi = min(N, lo + chunk)
-            engine.run_batch(hi - lo, sl(kinds, lo, hi), sl(cps, lo, hi), sl(x0, lo, hi), sl(P, lo, hi), n, float(dt),
-                             int(substeps), sl(ds, lo, hi), sl(dps, lo, hi), sl(seeds_a, lo, hi),
-                             sl(u_maxs, lo, hi), sl(track_limits, lo, hi), bands_a, int(decimate),
-                             sl(xs, lo, hi), sl(us, lo, hi), summ[lo:hi], lanes=int(lanes))
+            engine.run_batch(
+                hi - lo,
+                sl(kinds, lo, hi),
+                sl(cps, lo, hi),
+                sl(x0, lo, hi),
+                sl(P, lo, hi),
+                n,
+                float(dt),
+                int(substeps),
+                sl(ds, lo, hi),
+                sl(dps, lo, hi),
+                sl(seeds_a, lo, hi),
+                sl(u_maxs, lo, hi),
+                sl(track_limits, lo, hi),
+                bands_a,
+                int(decimate),
+                sl(xs, lo, hi),
+                sl(us, lo, hi),
+                summ[lo:hi],
+                lanes=int(lanes),
+            )
             if bar is not None:
                 bar.update(hi - lo)
             if callback is not None:
@@ -464,16 +507,30 @@ def simulate_batch(
     k_last = summ[:, 1].astype(np.int64)
     t_fail = np.where(code == 0, np.nan, k_last * dt)
     metrics = {name: summ[:, engine._M0 + i].copy() for i, name in enumerate(engine.metric_names())}
-    settings = {"t_final": float(n * dt), "dt": float(dt), "substeps": int(substeps), "n": n,
-                "decimate": int(decimate), "u_max": u_max if u_max is None or np.ndim(u_max) == 0 else "per-run",
-                "track_limit": track_limit if track_limit is None or np.ndim(track_limit) == 0 else "per-run",
-                "bands": bands_a.tolist(), "threads": threads, "runs": N,
-                "lanes": int(lanes) if summaries_only else 1}
+    settings = {
+        "t_final": float(n * dt),
+        "dt": float(dt),
+        "substeps": int(substeps),
+        "n": n,
+        "decimate": int(decimate),
+        "u_max": u_max if u_max is None or np.ndim(u_max) == 0 else "per-run",
+        "track_limit": track_limit if track_limit is None or np.ndim(track_limit) == 0 else "per-run",
+        "bands": bands_a.tolist(),
+        "threads": threads,
+        "runs": N,
+        "lanes": int(lanes) if summaries_only else 1,
+    }
     return BatchResult(
-        code=code, k_last=k_last, t_fail=t_fail, x_final=summ[:, 3:9].copy(), metrics=metrics,
+        code=code,
+        k_last=k_last,
+        t_fail=t_fail,
+        x_final=summ[:, 3:9].copy(),
+        metrics=metrics,
         t=None if summaries_only else (np.arange(m) * decimate) * dt,
-        x=None if summaries_only else xs, u=None if summaries_only else us,
-        seeds=None if (seed is None and seeds is None) else seeds_a, settings=settings,
+        x=None if summaries_only else xs,
+        u=None if summaries_only else us,
+        seeds=None if (seed is None and seeds is None) else seeds_a,
+        settings=settings,
     )
 
 

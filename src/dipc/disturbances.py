@@ -29,12 +29,21 @@ computes ``x0_eq`` from the controller's gain and compares it with the simulatio
 from __future__ import annotations
 
 import math
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["DISTURBANCES", "DEFAULTS", "make_disturbance", "sample_times", "sinusoid", "noise", "bias", "pulse",
-           "describe"]
+__all__ = [
+    "DISTURBANCES",
+    "DEFAULTS",
+    "make_disturbance",
+    "sample_times",
+    "sinusoid",
+    "noise",
+    "bias",
+    "pulse",
+    "describe",
+]
 
 
 def sample_times(t_final: float, dt: float = 1e-3) -> np.ndarray:
@@ -47,7 +56,9 @@ def sample_times(t_final: float, dt: float = 1e-3) -> np.ndarray:
     return np.arange(n) * dt
 
 
-def sinusoid(t, *, amplitude: float = 1.0, freq: float = 2.0, phase: float = 0.0, seed: int | None = None) -> np.ndarray:
+def sinusoid(
+    t, *, amplitude: float = 1.0, freq: float = 2.0, phase: float = 0.0, seed: int | None = None
+) -> np.ndarray:
     """``amplitude * sin(2 pi freq t + phase)`` [N] (``seed`` unused, accepted for a uniform API)."""
     t = np.asarray(t, dtype=np.float64)
     return amplitude * np.sin(2.0 * np.pi * freq * t + phase)

@@ -72,9 +72,25 @@ from numba import prange
 from . import kernels
 from .controllers.base import ControllerBase, NoControl
 
-__all__ = ["supports", "simulate_one", "rk4_step", "controller_spec", "cache_info", "SOURCE_KEY", "CACHE_DIR",
-           "DIST_FIELDS", "DIST_LEN", "SUMMARY_FIELDS", "SIGNAL_METRICS", "FORCE_METRICS", "metric_names",
-           "disturbance_series", "splitmix64", "run_batch", "law_cost"]
+__all__ = [
+    "supports",
+    "simulate_one",
+    "rk4_step",
+    "controller_spec",
+    "cache_info",
+    "SOURCE_KEY",
+    "CACHE_DIR",
+    "DIST_FIELDS",
+    "DIST_LEN",
+    "SUMMARY_FIELDS",
+    "SIGNAL_METRICS",
+    "FORCE_METRICS",
+    "metric_names",
+    "disturbance_series",
+    "splitmix64",
+    "run_batch",
+    "law_cost",
+]
 
 _HERE = Path(__file__).resolve().parent
 #: Sources whose code is compiled into this module's functions (the cache key covers them).
@@ -241,8 +257,17 @@ def failure_code(x, track_limit):
 # ------------------------------------------------------------------------------------------
 
 #: Layout of the in-kernel disturbance vector (see the module docstring).
-DIST_FIELDS = ("sin_amp", "sin_freq", "sin_phase", "bias", "bias_t_on", "pulse_height", "pulse_t_on",
-               "pulse_width", "noise_std")
+DIST_FIELDS = (
+    "sin_amp",
+    "sin_freq",
+    "sin_phase",
+    "bias",
+    "bias_t_on",
+    "pulse_height",
+    "pulse_t_on",
+    "pulse_width",
+    "noise_std",
+)
 DIST_LEN = len(DIST_FIELDS)
 
 _GAMMA = np.uint64(0x9E3779B97F4A7C15)
@@ -320,8 +345,7 @@ def metric_names() -> list[str]:
 
 
 #: Columns of a summary row: status code, k_last, t_end, final state, then :func:`metric_names`.
-SUMMARY_FIELDS = ("code", "k_last", "t_end", "x0", "x0_dot", "phi1", "phi1_dot", "phi2", "phi2_dot",
-                  *metric_names())
+SUMMARY_FIELDS = ("code", "k_last", "t_end", "x0", "x0_dot", "phi1", "phi1_dot", "phi2", "phi2_dot", *metric_names())
 NSUMMARY = len(SUMMARY_FIELDS)
 _M0 = 9  # first metric column
 
@@ -537,18 +561,33 @@ def simulate_one(controller, x0, params, n, dt, substeps, d, u_max, track_limit)
     xs = np.empty((n + 1, 6))
     us = np.empty(n + 1)
     ucs = np.empty(n + 1)
-    args = (kind, cp, np.ascontiguousarray(x0, dtype=np.float64), params.as_array(), int(n), float(dt),
-            int(substeps), np.ascontiguousarray(d, dtype=np.float64), _EMPTY1, np.uint64(0),
-            -1.0 if u_max is None else float(u_max), -1.0 if track_limit is None else float(track_limit),
-            np.zeros(3), 1, xs, us, ucs, _EMPTY1)
+    args = (
+        kind,
+        cp,
+        np.ascontiguousarray(x0, dtype=np.float64),
+        params.as_array(),
+        int(n),
+        float(dt),
+        int(substeps),
+        np.ascontiguousarray(d, dtype=np.float64),
+        _EMPTY1,
+        np.uint64(0),
+        -1.0 if u_max is None else float(u_max),
+        -1.0 if track_limit is None else float(track_limit),
+        np.zeros(3),
+        1,
+        xs,
+        us,
+        ucs,
+        _EMPTY1,
+    )
     compile_inlined(_run, args)
     code, k_last = _run(*args)
     return xs, us, ucs, int(code), int(k_last)
 
 
 @_jit(parallel=True)
-def _batch(count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, dec,
-           xs, us, summ):
+def _batch(count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, dec, xs, us, summ):
     """Runs ``0 .. count-1`` in parallel; every per-run input has ``count`` rows or 1 (shared)."""
     for ii in prange(count):
         i = np.int64(ii)
@@ -564,8 +603,26 @@ def _batch(count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, 
         itl = i if track_limits.shape[0] > 1 else z
         ixs = i if xs.shape[0] > 1 else z
         ius = i if us.shape[0] > 1 else z
-        _run(kinds[ik], cps[ic], x0s[ix], Ps[ip], n, dt, substeps, ds[idd], dps[idp], seeds[ise],
-             u_maxs[ium], track_limits[itl], bands, dec, xs[ixs], us[ius], np.empty(0), summ[i])
+        _run(
+            kinds[ik],
+            cps[ic],
+            x0s[ix],
+            Ps[ip],
+            n,
+            dt,
+            substeps,
+            ds[idd],
+            dps[idp],
+            seeds[ise],
+            u_maxs[ium],
+            track_limits[itl],
+            bands,
+            dec,
+            xs[ixs],
+            us[ius],
+            np.empty(0),
+            summ[i],
+        )
     return count
 
 
@@ -617,25 +674,58 @@ def _lane_state(WS, o, j):
 @_jit(inline="always")
 def _lane_params(WS, j):
     o = _WP
-    return (WS[o, j], WS[o + 1, j], WS[o + 2, j], WS[o + 3, j], WS[o + 4, j], WS[o + 5, j], WS[o + 6, j],
-            WS[o + 7, j], WS[o + 8, j], WS[o + 9, j])
+    return (
+        WS[o, j],
+        WS[o + 1, j],
+        WS[o + 2, j],
+        WS[o + 3, j],
+        WS[o + 4, j],
+        WS[o + 5, j],
+        WS[o + 6, j],
+        WS[o + 7, j],
+        WS[o + 8, j],
+        WS[o + 9, j],
+    )
 
 
 @_jit(inline="always")
 def _lane_packed(WS, j):
     o = _WCP
-    return (WS[o, j], WS[o + 1, j], WS[o + 2, j], WS[o + 3, j], WS[o + 4, j], WS[o + 5, j], WS[o + 6, j],
-            WS[o + 7, j], WS[o + 8, j], WS[o + 9, j], WS[o + 10, j], WS[o + 11, j], WS[o + 12, j], WS[o + 13, j],
-            WS[o + 14, j], WS[o + 15, j], WS[o + 16, j], WS[o + 17, j], WS[o + 18, j], WS[o + 19, j],
-            WS[o + 20, j], WS[o + 21, j], WS[o + 22, j], WS[o + 23, j], WS[o + 24, j], WS[o + 25, j],
-            WS[o + 26, j])
+    return (
+        WS[o, j],
+        WS[o + 1, j],
+        WS[o + 2, j],
+        WS[o + 3, j],
+        WS[o + 4, j],
+        WS[o + 5, j],
+        WS[o + 6, j],
+        WS[o + 7, j],
+        WS[o + 8, j],
+        WS[o + 9, j],
+        WS[o + 10, j],
+        WS[o + 11, j],
+        WS[o + 12, j],
+        WS[o + 13, j],
+        WS[o + 14, j],
+        WS[o + 15, j],
+        WS[o + 16, j],
+        WS[o + 17, j],
+        WS[o + 18, j],
+        WS[o + 19, j],
+        WS[o + 20, j],
+        WS[o + 21, j],
+        WS[o + 22, j],
+        WS[o + 23, j],
+        WS[o + 24, j],
+        WS[o + 25, j],
+        WS[o + 26, j],
+    )
 
 
 @_jit(inline="always")
 def _acc_load(WS, o, j):
     """The accumulators of :func:`_acc_init` stored in rows ``o .. o+7`` of lane ``j``."""
-    return (WS[o, j], WS[o + 1, j], WS[o + 2, j], WS[o + 3, j], WS[o + 4, j], WS[o + 5, j], WS[o + 6, j],
-            WS[o + 7, j])
+    return (WS[o, j], WS[o + 1, j], WS[o + 2, j], WS[o + 3, j], WS[o + 4, j], WS[o + 5, j], WS[o + 6, j], WS[o + 7, j])
 
 
 @_jit(inline="always")
@@ -656,8 +746,9 @@ def _lanes_law(kind, WS, W):
     one law and vectorises), ``kind < 0``: each lane's own kind."""
     for j in range(W):
         kk = kind if kind >= 0 else np.int64(WS[_WKIND, j])
-        WS[_WUC, j] = kernels.control_law_t(kk, _lane_packed(WS, j), _lane_state(WS, _WX, j), WS[_WS, j],
-                                            WS[_WS + 1, j], WS[_WS + 2, j], WS[_WS + 3, j])
+        WS[_WUC, j] = kernels.control_law_t(
+            kk, _lane_packed(WS, j), _lane_state(WS, _WX, j), WS[_WS, j], WS[_WS + 1, j], WS[_WS + 2, j], WS[_WS + 3, j]
+        )
 
 
 @_jit(inline="always")
@@ -680,8 +771,9 @@ def _lanes_rk4(WS, h, W):
     for j in range(W):
         x = _lane_state(WS, _WX, j)
         ua = WS[_WUA, j]
-        r, m = kernels.rk4_stages(x, ua, _lane_params(WS, j), h, WS[_WS, j], WS[_WS + 1, j], WS[_WS + 2, j],
-                                  WS[_WS + 3, j], False)
+        r, m = kernels.rk4_stages(
+            x, ua, _lane_params(WS, j), h, WS[_WS, j], WS[_WS + 1, j], WS[_WS + 2, j], WS[_WS + 3, j], False
+        )
         if not math.isfinite(ua):
             r = (np.nan, np.nan, np.nan, np.nan, np.nan, np.nan)
             m = 0.0
@@ -697,8 +789,16 @@ def _lanes_rk4(WS, h, W):
         WS[_WM, j] = m
     for j in range(W):
         if not (WS[_WM, j] < kernels.SHIFT_POLY_MAX):
-            r = kernels.rk4_step_t(_lane_state(WS, _WXO, j), WS[_WUA, j], _lane_params(WS, j), h, WS[_WS, j],
-                                   WS[_WS + 1, j], WS[_WS + 2, j], WS[_WS + 3, j])
+            r = kernels.rk4_step_t(
+                _lane_state(WS, _WXO, j),
+                WS[_WUA, j],
+                _lane_params(WS, j),
+                h,
+                WS[_WS, j],
+                WS[_WS + 1, j],
+                WS[_WS + 2, j],
+                WS[_WS + 3, j],
+            )
             for i in range(6):
                 WS[_WX + i, j] = r[i]
 
@@ -764,8 +864,9 @@ def _lane_measure(WS, j, n, b0, b1, b2):
 
 
 @_jit()
-def _lanes_queue(lo, hi, W, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands,
-                 summ):
+def _lanes_queue(
+    lo, hi, W, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, summ
+):
     """Runs ``lo .. hi-1`` through ``W`` lanes in lock step, summaries only (the semantics of
     :func:`_run`, which the tests check bit for bit).  A lane whose run ends writes the run's
     summary and takes the next run of the queue, so runs that end early leave no lane idle until
@@ -789,9 +890,19 @@ def _lanes_queue(lo, hi, W, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps,
         for j in range(W):
             while WS[_WEND, j] != 0.0:
                 WS[_WEND, j] = 0.0
-                _write_summary(np.int64(WS[_WCODE, j]), np.int64(WS[_WKLAST, j]), _lane_state(WS, _WX, j),
-                               _acc_load(WS, _WACC, j), _acc_load(WS, _WACC + 8, j), _acc_load(WS, _WACC + 16, j),
-                               WS[_WUM, j], WS[_WUM + 1, j], WS[_WUM + 2, j], dt, summ[np.int64(WS[_WRUN, j])])
+                _write_summary(
+                    np.int64(WS[_WCODE, j]),
+                    np.int64(WS[_WKLAST, j]),
+                    _lane_state(WS, _WX, j),
+                    _acc_load(WS, _WACC, j),
+                    _acc_load(WS, _WACC + 8, j),
+                    _acc_load(WS, _WACC + 16, j),
+                    WS[_WUM, j],
+                    WS[_WUM + 1, j],
+                    WS[_WUM + 2, j],
+                    dt,
+                    summ[np.int64(WS[_WRUN, j])],
+                )
                 if nxt < hi:
                     _lane_load(WS, j, nxt, kinds, cps, x0s, Ps, u_maxs, track_limits, n, L)
                     nxt += 1
@@ -849,8 +960,9 @@ def _lanes_queue(lo, hi, W, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps,
 
 
 @_jit(parallel=True)
-def _batch_lanes(count, lanes, queue, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits,
-                 bands, summ):
+def _batch_lanes(
+    count, lanes, queue, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, summ
+):
     """Summaries of runs ``0 .. count-1``: queues of ``queue`` runs, each through ``lanes`` lanes in
     lock step (:func:`_lanes_queue`), queues in parallel."""
     nq = (count + queue - 1) // queue
@@ -862,13 +974,35 @@ def _batch_lanes(count, lanes, queue, kinds, cps, x0s, Ps, n, dt, substeps, ds, 
             for i in range(lo + 1, hi):
                 if kinds[i] != kind:
                     kind = np.int64(-1)
-        _lanes_queue(lo, hi, lanes, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits,
-                     bands, summ)
+        _lanes_queue(
+            lo, hi, lanes, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, summ
+        )
     return count
 
 
-def run_batch(count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, dec,
-              xs, us, summ, chunksize: int = 4, lanes: int = LANES, queue: int | None = None):
+def run_batch(
+    count,
+    kinds,
+    cps,
+    x0s,
+    Ps,
+    n,
+    dt,
+    substeps,
+    ds,
+    dps,
+    seeds,
+    u_maxs,
+    track_limits,
+    bands,
+    dec,
+    xs,
+    us,
+    summ,
+    chunksize: int = 4,
+    lanes: int = LANES,
+    queue: int | None = None,
+):
     """Low-level parallel batch (validated, C-contiguous inputs; see :func:`dipc.batch.simulate_batch`).
 
     Summaries only (``xs`` and ``us`` without samples) and ``lanes >= 2``: queues of ``queue`` runs
@@ -882,8 +1016,25 @@ def run_batch(count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_max
     if lanes >= 2 and xs.shape[1] == 0 and us.shape[1] == 0:
         if queue is None:
             queue = max(lanes, min(64 * lanes, -(-count // (4 * numba.get_num_threads()))))
-        args = (count, int(lanes), int(queue), kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs,
-                track_limits, bands, summ)
+        args = (
+            count,
+            int(lanes),
+            int(queue),
+            kinds,
+            cps,
+            x0s,
+            Ps,
+            n,
+            dt,
+            substeps,
+            ds,
+            dps,
+            seeds,
+            u_maxs,
+            track_limits,
+            bands,
+            summ,
+        )
         compile_inlined(_batch_lanes, args)
         old = numba.get_parallel_chunksize()
         numba.set_parallel_chunksize(1)
@@ -894,8 +1045,26 @@ def run_batch(count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_max
     old = numba.get_parallel_chunksize()
     numba.set_parallel_chunksize(int(chunksize))
     try:
-        args = (count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, dec, xs, us,
-                summ)
+        args = (
+            count,
+            kinds,
+            cps,
+            x0s,
+            Ps,
+            n,
+            dt,
+            substeps,
+            ds,
+            dps,
+            seeds,
+            u_maxs,
+            track_limits,
+            bands,
+            dec,
+            xs,
+            us,
+            summ,
+        )
         compile_inlined(_batch, args)
         return _batch(*args)
     finally:
@@ -913,8 +1082,9 @@ def _law_loop(kind, cp, states, reps):
     m = states.shape[0]
     j = 0
     for _ in range(reps):
-        acc += kernels.control_law(kind, cp, (states[j, 0], states[j, 1], states[j, 2], states[j, 3],
-                                              states[j, 4], states[j, 5]))
+        acc += kernels.control_law(
+            kind, cp, (states[j, 0], states[j, 1], states[j, 2], states[j, 3], states[j, 4], states[j, 5])
+        )
         j += 1
         if j == m:
             j = 0
@@ -936,9 +1106,12 @@ def law_cost(controller, states, reps: int = 1_000_000) -> float:
 def _check_cache_locations() -> None:
     for name, path in cache_info()["functions"].items():
         if path is not None and not str(path).startswith(str(CACHE_DIR)):
-            warnings.warn(f"dipc.engine: numba caches {name} in {path}, not in {CACHE_DIR}; a change to "
-                          "kernels.py may not invalidate it (run with DIPC_CACHE_DIR set to a writable directory)",
-                          RuntimeWarning, stacklevel=2)
+            warnings.warn(
+                f"dipc.engine: numba caches {name} in {path}, not in {CACHE_DIR}; a change to "
+                "kernels.py may not invalidate it (run with DIPC_CACHE_DIR set to a writable directory)",
+                RuntimeWarning,
+                stacklevel=2,
+            )
             return
 
 

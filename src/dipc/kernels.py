@@ -263,12 +263,14 @@ def rk4_stages(x, u, P, h, s1, c1, s2, c2, exact):
     a2, b2 = _stage_trig(s2, c2, t[4], d2, exact)
     k4 = _derivative_at(t, u, P, a1, b1, a2, b2)
     h6 = h / 6.0
-    return (x[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
-            x[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
-            x[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
-            x[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
-            x[4] + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]),
-            x[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5])), m
+    return (
+        x[0] + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+        x[1] + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+        x[2] + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
+        x[3] + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
+        x[4] + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]),
+        x[5] + h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]),
+    ), m
 
 
 @register_jitable
@@ -330,8 +332,7 @@ def energy(x, P):
     _, rho2, rho3, _, _, _ = rho_constants(P)
     v0, v1, v2 = x[1], x[3], x[5]
     kinetic = 0.5 * (
-        d11 * v0 * v0 + d22 * v1 * v1 + d33 * v2 * v2
-        + 2.0 * (d12 * v0 * v1 + d13 * v0 * v2 + d23 * v1 * v2)
+        d11 * v0 * v0 + d22 * v1 * v1 + d33 * v2 * v2 + 2.0 * (d12 * v0 * v1 + d13 * v0 * v2 + d23 * v1 * v2)
     )
     potential = P[9] * (rho2 * math.cos(x[2]) + rho3 * math.cos(x[4]))
     return kinetic + potential
@@ -387,8 +388,7 @@ def guarded_inverse(g, g_min):
 def model_at(cp, o):
     """The 10 packed plant parameters ``cp[o : o + 10]`` as a tuple (a controller's design model;
     works for arrays and tuples alike)."""
-    return (cp[o], cp[o + 1], cp[o + 2], cp[o + 3], cp[o + 4], cp[o + 5], cp[o + 6], cp[o + 7], cp[o + 8],
-            cp[o + 9])
+    return (cp[o], cp[o + 1], cp[o + 2], cp[o + 3], cp[o + 4], cp[o + 5], cp[o + 6], cp[o + 7], cp[o + 8], cp[o + 9])
 
 
 # DB-SMC packed layout
@@ -488,8 +488,9 @@ def smc_law_t(x, cp, s1, c1, s2, c2):
     ``s_dot = S F(x) + (S G(x)) u``; the law makes ``s_dot = -lam s - eta sat(s / phi)``:
     ``u = -(S F + lam s + eta sat(s/phi)) / (S G)``, with ``1/(S G)`` guarded by ``den_min``.
     """
-    f0, f1, f2, g0, g1, g2 = affine_terms_t(x, model_at(cp, SMC_MODEL), s1, c1, s2, c2,
-                                            s1 * c2 - c1 * s2, c1 * c2 + s1 * s2)
+    f0, f1, f2, g0, g1, g2 = affine_terms_t(
+        x, model_at(cp, SMC_MODEL), s1, c1, s2, c2, s1 * c2 - c1 * s2, c1 * c2 + s1 * s2
+    )
     s = 0.0
     for i in range(6):
         s += cp[SMC_S + i] * (x[i] - cp[SMC_XREF + i])
@@ -525,4 +526,3 @@ def control_law_t(kind, cp, x, s1, c1, s2, c2):
     if kind == KIND_SMC:
         return smc_law_t(x, cp, s1, c1, s2, c2)
     return 0.0
-

@@ -162,18 +162,17 @@ class DIPCParams:
 
     # ---- TOML ----
     @classmethod
-    def from_mapping(cls, data: dict[str, Any], *, source: str = "mapping") -> "DIPCParams":
+    def from_mapping(cls, data: dict[str, Any], *, source: str = "mapping") -> DIPCParams:
         """Build from a mapping of field names; unknown keys raise ``ValueError``."""
         unknown = sorted(set(data) - set(FIELD_NAMES))
         if unknown:
             raise ValueError(
-                f"unknown plant parameter(s) {', '.join(unknown)} in {source}; "
-                f"valid names: {', '.join(FIELD_NAMES)}"
+                f"unknown plant parameter(s) {', '.join(unknown)} in {source}; valid names: {', '.join(FIELD_NAMES)}"
             )
         return cls(**data)
 
     @classmethod
-    def from_toml(cls, path: str | Path) -> "DIPCParams":
+    def from_toml(cls, path: str | Path) -> DIPCParams:
         """Load from a TOML file: either top-level keys or a ``[plant]`` table."""
         path = Path(path)
         with path.open("rb") as fh:
@@ -192,7 +191,7 @@ class DIPCParams:
             Path(path).write_text(text)
         return text
 
-    def replace(self, **changes: Any) -> "DIPCParams":
+    def replace(self, **changes: Any) -> DIPCParams:
         """Same as ``dataclasses.replace(self, **changes)``."""
         return dataclasses.replace(self, **changes)
 

@@ -17,8 +17,9 @@ at the first failing state.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -27,8 +28,17 @@ from . import kernels
 from .model import STATE_NAMES, as_state
 from .params import DIPCParams
 
-__all__ = ["SimResult", "simulate", "simulate_reference", "STATUS_OK", "STATUS_FELL", "STATUS_DIVERGED",
-           "FALL_ANGLE", "controller_info", "sample_disturbance"]
+__all__ = [
+    "SimResult",
+    "simulate",
+    "simulate_reference",
+    "STATUS_OK",
+    "STATUS_FELL",
+    "STATUS_DIVERGED",
+    "FALL_ANGLE",
+    "controller_info",
+    "sample_disturbance",
+]
 
 STATUS_OK = "ok"
 STATUS_FELL = "fell"
@@ -234,8 +244,14 @@ def simulate(
     t = np.arange(n + 1) * dt
     d = sample_disturbance(disturbance, t[:-1])
     name, cparams = controller_info(controller)
-    settings = {"method": "rk4", "dt": dt, "substeps": int(substeps), "t_final": float(n * dt),
-                "u_max": u_max, "track_limit": track_limit}
+    settings = {
+        "method": "rk4",
+        "dt": dt,
+        "substeps": int(substeps),
+        "t_final": float(n * dt),
+        "u_max": u_max,
+        "track_limit": track_limit,
+    }
 
     use_compiled = False
     if method != "numpy":
@@ -258,8 +274,18 @@ def simulate(
     t_fail = None if code == 0 else float(t[n_ok])
     last = n_ok + 1
     return SimResult(
-        t=t[:last], x=xs[:last], u=us[:last], u_cmd=ucs[:last], status=status, message=message,
-        t_fail=t_fail, controller=name, controller_params=cparams, params=params, settings=settings, seed=seed,
+        t=t[:last],
+        x=xs[:last],
+        u=us[:last],
+        u_cmd=ucs[:last],
+        status=status,
+        message=message,
+        t_fail=t_fail,
+        controller=name,
+        controller_params=cparams,
+        params=params,
+        settings=settings,
+        seed=seed,
     )
 
 
@@ -350,8 +376,9 @@ def simulate_reference(
     for k in range(n):
         uc = 0.0 if controller is None else float(controller(t[k], x.copy()))
         ua = (uc if u_max is None else min(max(uc, -u_max), u_max)) + d[k]
-        sol = solve_ivp(lambda _t, y: dynamics(y, ua, params), (t[k], t[k + 1]), x, method="DOP853",
-                        rtol=rtol, atol=atol)
+        sol = solve_ivp(
+            lambda _t, y, ua=ua: dynamics(y, ua, params), (t[k], t[k + 1]), x, method="DOP853", rtol=rtol, atol=atol
+        )
         if not sol.success:
             raise RuntimeError(f"solve_ivp failed at t={t[k]}: {sol.message}")
         x = sol.y[:, -1]

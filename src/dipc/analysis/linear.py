@@ -17,8 +17,15 @@ import numpy as np
 from ..model import affine_terms, linearize
 from ..params import DIPCParams
 
-__all__ = ["ClosedLoop", "closed_loop", "sliding_eigenvalues", "g2_at", "g2_zero_phi1", "settling_estimate",
-           "closed_loop_fd_jacobian"]
+__all__ = [
+    "ClosedLoop",
+    "closed_loop",
+    "sliding_eigenvalues",
+    "g2_at",
+    "g2_zero_phi1",
+    "settling_estimate",
+    "closed_loop_fd_jacobian",
+]
 
 
 @dataclass(frozen=True)

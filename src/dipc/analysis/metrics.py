@@ -17,22 +17,37 @@ Functions on arrays: :func:`nmae`, :func:`nrmse`, :func:`iae`, :func:`ise`, :fun
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
 __all__ = [
-    "DEFAULT_BANDS", "SIGNALS", "SIGNAL_METRICS", "FORCE_METRICS", "metric_names",
-    "nmae", "nrmse", "iae", "ise", "itae", "peak", "overshoot", "undershoot", "settling_time",
-    "signal_metrics", "force_metrics", "run_metrics", "truncate",
+    "DEFAULT_BANDS",
+    "SIGNALS",
+    "SIGNAL_METRICS",
+    "FORCE_METRICS",
+    "metric_names",
+    "nmae",
+    "nrmse",
+    "iae",
+    "ise",
+    "itae",
+    "peak",
+    "overshoot",
+    "undershoot",
+    "settling_time",
+    "signal_metrics",
+    "force_metrics",
+    "run_metrics",
+    "truncate",
 ]
 
 #: Signals reported by default (paper Table 2) and their settling bands [m or rad].
 SIGNALS: tuple[str, ...] = ("x0", "phi1", "phi2")
 DEFAULT_BANDS: dict[str, float] = {"x0": 0.01, "phi1": 0.01, "phi2": 0.01}
 #: Per-signal metrics, in column order; the column of metric ``m`` of signal ``s`` is ``m_s``.
-SIGNAL_METRICS: tuple[str, ...] = ("nmae", "nrmse", "iae", "ise", "itae", "peak", "overshoot", "undershoot",
-                                   "settling")
+SIGNAL_METRICS: tuple[str, ...] = ("nmae", "nrmse", "iae", "ise", "itae", "peak", "overshoot", "undershoot", "settling")
 #: Force metrics, in column order.
 FORCE_METRICS: tuple[str, ...] = ("peak_u", "effort", "chattering")
 
@@ -221,8 +236,9 @@ def truncate(result, t_end: float):
     return dataclasses.replace(result, t=result.t[:k], x=result.x[:k], u=result.u[:k], u_cmd=result.u_cmd[:k])
 
 
-def run_metrics(result, bands: Mapping[str, float] = DEFAULT_BANDS,
-                settling_bands: Mapping[str, float] | None = None) -> dict[str, Any]:
+def run_metrics(
+    result, bands: Mapping[str, float] = DEFAULT_BANDS, settling_bands: Mapping[str, float] | None = None
+) -> dict[str, Any]:
     """All metrics of a :class:`dipc.SimResult`, keyed ``metric_signal`` plus the force metrics.
 
     ``bands``: the signals given the full metric set (default ``x0, phi1, phi2``) and their

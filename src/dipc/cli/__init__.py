@@ -13,7 +13,18 @@ from .common import EXIT_USAGE, CLIError, Parser
 __all__ = ["main"]
 
 # modules providing subcommands, in the order shown by --help
-_COMMANDS = ("simulate", "controllers", "analyze", "reproduce", "bench")
+_COMMANDS = (
+    "simulate",
+    "animate",
+    "controllers",
+    "analyze",
+    "roa",
+    "montecarlo",
+    "benchmark",
+    "tune",
+    "reproduce",
+    "bench",
+)
 
 
 def build_parser() -> Parser:
@@ -21,7 +32,9 @@ def build_parser() -> Parser:
 
     from .. import __version__
 
-    parser = Parser(prog="dipc", description="Double inverted pendulum on a cart: simulate, analyse, reproduce the DB-SMC paper.")
+    parser = Parser(
+        prog="dipc", description="Double inverted pendulum on a cart: simulate, analyse, reproduce the DB-SMC paper."
+    )
     parser.add_argument("--version", action="version", version=f"dipc {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     sub.required = True

@@ -13,20 +13,35 @@ def register(sub) -> None:
     from ..controllers import CONTROLLERS
 
     p = sub.add_parser(
-        "analyze", help="closed-loop eigenvalues and sliding dynamics of a controller",
+        "analyze",
+        help="closed-loop eigenvalues and sliding dynamics of a controller",
         description="Linearize the closed loop x_dot = F(x, u(x)) about upright (exact Jacobian of the "
-                    "control law in the linear zone of every sat()) and print its eigenvalues, the 2%% "
-                    "settling-time estimate of the slowest mode, the dynamics on the sliding surface "
-                    "(DB-SMC: s_d2 = 0; SMC: s = 0) and where g2(x) changes sign.",
+        "control law in the linear zone of every sat()) and print its eigenvalues, the 2%% "
+        "settling-time estimate of the slowest mode, the dynamics on the sliding surface "
+        "(DB-SMC: s_d2 = 0; SMC: s = 0) and where g2(x) changes sign.",
     )
     p.add_argument("--controller", choices=sorted(c for c in CONTROLLERS if c != "none"), required=True)
     p.add_argument("--set", action="append", metavar="NAME=VALUE", default=[], help="controller parameter (repeatable)")
-    p.add_argument("--param", action="append", metavar="NAME=VALUE", default=[],
-                   help="plant parameter (repeatable); the controller keeps the nominal model unless --model-param")
-    p.add_argument("--model-param", action="append", metavar="NAME=VALUE", default=[],
-                   help="parameter of the controller's design model (repeatable)")
-    p.add_argument("--t-final", type=positive_float, default=20.0,
-                   help="horizon of the nominal run from the paper's initial state [s] (default 20)")
+    p.add_argument(
+        "--param",
+        action="append",
+        metavar="NAME=VALUE",
+        default=[],
+        help="plant parameter (repeatable); the controller keeps the nominal model unless --model-param",
+    )
+    p.add_argument(
+        "--model-param",
+        action="append",
+        metavar="NAME=VALUE",
+        default=[],
+        help="parameter of the controller's design model (repeatable)",
+    )
+    p.add_argument(
+        "--t-final",
+        type=positive_float,
+        default=20.0,
+        help="horizon of the nominal run from the paper's initial state [s] (default 20)",
+    )
     p.add_argument("--no-run", action="store_true", help="skip the nominal run")
     p.add_argument("--json", metavar="FILE", default=None, help="also write the analysis as JSON")
     p.set_defaults(handler=run)
@@ -46,10 +61,27 @@ def nominal_run(controller, plant, t_final: float) -> dict:
 
     r = simulate(controller, np.array(PAPER_X0), params=plant, t_final=t_final)
     m = run_metrics(r, settling_bands={"x0_dot": 0.01, "phi1_dot": 0.01, "phi2_dot": 0.01})
-    keys = ["settling_x0", "settling_phi1", "settling_phi2", "settling_x0_dot", "settling_phi1_dot",
-            "settling_phi2_dot", "peak_u", "peak_x0", "overshoot_phi1", "overshoot_phi2", "chattering"]
-    out = {"x0": list(PAPER_X0), "t_final": t_final, "status": r.status, "t_fail": r.t_fail,
-           "bands": dict(DEFAULT_BANDS), "final_state": r.x[-1].tolist()}
+    keys = [
+        "settling_x0",
+        "settling_phi1",
+        "settling_phi2",
+        "settling_x0_dot",
+        "settling_phi1_dot",
+        "settling_phi2_dot",
+        "peak_u",
+        "peak_x0",
+        "overshoot_phi1",
+        "overshoot_phi2",
+        "chattering",
+    ]
+    out = {
+        "x0": list(PAPER_X0),
+        "t_final": t_final,
+        "status": r.status,
+        "t_fail": r.t_fail,
+        "bands": dict(DEFAULT_BANDS),
+        "final_state": r.x[-1].tolist(),
+    }
     out.update({k: m[k] for k in keys})
     return out
 
@@ -75,8 +107,10 @@ def analysis_dict(controller, plant, t_final: float | None = None) -> dict:
     if t_final:
         out["nominal_run"] = nominal_run(controller, plant, t_final)
     if getattr(controller, "name", "") == "dbsmc" and controller.Delta == 0:
-        out["note"] = ("Delta = 0: sign(s_d2) has no linearization; eigenvalues are those of the equivalent "
-                       "control without the switching term")
+        out["note"] = (
+            "Delta = 0: sign(s_d2) has no linearization; eigenvalues are those of the equivalent "
+            "control without the switching term"
+        )
     return out
 
 
@@ -98,8 +132,10 @@ def run(args) -> int:
     print(f"controller: {controller.name}  ({controller.description})")
     print(f"du/dx at upright: {np.array2string(np.array(a['gain_du_dx']), precision=4, separator=', ')}")
     print(f"closed-loop eigenvalues (linearized about upright): {_fmt(ev)}")
-    print(f"  stable: {a['stable']}; slowest mode {_fmt([complex(*a['slowest'])])} -> 2% settling estimate "
-          f"{a['settling_estimate_s']:.2f} s")
+    print(
+        f"  stable: {a['stable']}; slowest mode {_fmt([complex(*a['slowest'])])} -> 2% settling estimate "
+        f"{a['settling_estimate_s']:.2f} s"
+    )
     if a["sliding_eigenvalues"] is not None:
         sev = np.array([complex(*z) for z in a["sliding_eigenvalues"]])
         surface = "s_d2 = 0" if controller.name == "dbsmc" else "s = 0"
@@ -115,13 +151,19 @@ def run(args) -> int:
             v = n[key]
             return "not settled" if v is None else f"{v:.2f} s"
 
-        print(f"nominal run from x0=0, phi1=pi/12, phi2=0.1 rad for {n['t_final']:g} s: status={n['status']}"
-              + (f" (t_fail={n['t_fail']:.3f} s)" if n["t_fail"] is not None else ""))
-        print(f"  settling (|y| <= 0.01 m or rad, then stays): x0 {st('settling_x0')}, phi1 {st('settling_phi1')}, "
-              f"phi2 {st('settling_phi2')}; velocities (0.01 m/s or rad/s): x0_dot {st('settling_x0_dot')}, "
-              f"phi1_dot {st('settling_phi1_dot')}, phi2_dot {st('settling_phi2_dot')}")
-        print(f"  peak |u| {n['peak_u']:.2f} N, peak |x0| {n['peak_x0']:.3f} m, overshoot phi1 {n['overshoot_phi1']:.4f} rad, "
-              f"phi2 {n['overshoot_phi2']:.4f} rad, chattering {n['chattering']:.1f} N/s")
+        print(
+            f"nominal run from x0=0, phi1=pi/12, phi2=0.1 rad for {n['t_final']:g} s: status={n['status']}"
+            + (f" (t_fail={n['t_fail']:.3f} s)" if n["t_fail"] is not None else "")
+        )
+        print(
+            f"  settling (|y| <= 0.01 m or rad, then stays): x0 {st('settling_x0')}, phi1 {st('settling_phi1')}, "
+            f"phi2 {st('settling_phi2')}; velocities (0.01 m/s or rad/s): x0_dot {st('settling_x0_dot')}, "
+            f"phi1_dot {st('settling_phi1_dot')}, phi2_dot {st('settling_phi2_dot')}"
+        )
+        print(
+            f"  peak |u| {n['peak_u']:.2f} N, peak |x0| {n['peak_x0']:.3f} m, overshoot phi1 {n['overshoot_phi1']:.4f} rad, "
+            f"phi2 {n['overshoot_phi2']:.4f} rad, chattering {n['chattering']:.1f} N/s"
+        )
     if "note" in a:
         print(f"note: {a['note']}")
     if args.json:

@@ -41,7 +41,8 @@ import math
 import statistics
 import sys
 import time
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -53,25 +54,47 @@ _BUDGETS = (("1 kHz", 1e-3), ("10 kHz", 1e-4))
 
 def register(sub) -> None:
     p = sub.add_parser(
-        "bench", help="time the closed loop: python-control, solve_ivp, numpy, compiled, batch",
+        "bench",
+        help="time the closed loop: python-control, solve_ivp, numpy, compiled, batch",
         description="Benchmark one closed loop (nominal plant, DB-SMC, x0=0, phi1=pi/12, phi2=0.1, 10 s, "
-                    "control at 1 kHz) with python-control, scipy solve_ivp, dipc's numpy path, dipc's compiled "
-                    "path and the compiled batch, in one process; print median times, ns per step, "
-                    "trajectory-steps per second and ratios, and each controller's cost per evaluation.",
+        "control at 1 kHz) with python-control, scipy solve_ivp, dipc's numpy path, dipc's compiled "
+        "path and the compiled batch, in one process; print median times, ns per step, "
+        "trajectory-steps per second and ratios, and each controller's cost per evaluation.",
         epilog="Example: dipc bench --json bench.json",
     )
-    p.add_argument("--repeats", type=positive_int, default=5,
-                   help="timed repeats of compiled-batch; compiled runs 5 x max(5, this) (default 5)")
-    p.add_argument("--slow-repeats", type=positive_int, default=3,
-                   help="timed repeats of python-control, solve_ivp and numpy (default 3)")
+    p.add_argument(
+        "--repeats",
+        type=positive_int,
+        default=5,
+        help="timed repeats of compiled-batch; compiled runs 5 x max(5, this) (default 5)",
+    )
+    p.add_argument(
+        "--slow-repeats",
+        type=positive_int,
+        default=3,
+        help="timed repeats of python-control, solve_ivp and numpy (default 3)",
+    )
     p.add_argument("--n-batch", type=positive_int, default=10_000, help="trajectories in the batch (default 10000)")
     p.add_argument("--t-final", type=positive_float, default=10.0, help="horizon [s] (default 10)")
-    p.add_argument("--law-calls", type=positive_int, default=1_000_000,
-                   help="compiled calls per controller-cost measurement (default 1e6)")
-    p.add_argument("--skip", action="append", default=[], choices=METHODS, metavar="METHOD",
-                   help=f"leave a method out (repeatable): {', '.join(METHODS)}")
-    p.add_argument("--quick", action="store_true",
-                   help="tiny sizes for a smoke test (0.2 s horizon, N=64, 1-2 repeats): numbers are not meaningful")
+    p.add_argument(
+        "--law-calls",
+        type=positive_int,
+        default=1_000_000,
+        help="compiled calls per controller-cost measurement (default 1e6)",
+    )
+    p.add_argument(
+        "--skip",
+        action="append",
+        default=[],
+        choices=METHODS,
+        metavar="METHOD",
+        help=f"leave a method out (repeatable): {', '.join(METHODS)}",
+    )
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="tiny sizes for a smoke test (0.2 s horizon, N=64, 1-2 repeats): numbers are not meaningful",
+    )
     p.add_argument("--json", metavar="FILE", default=None, help="write the rows as JSON to FILE")
     p.add_argument("--no-progress", action="store_true", help="no progress messages on stderr")
     p.set_defaults(handler=run)
@@ -106,7 +129,13 @@ def run(args: argparse.Namespace) -> int:
         if not quiet_progress:
             print(f"[bench] {msg}", file=sys.stderr, flush=True)
 
-    t_final, n_batch, repeats, slow_repeats, law_calls = args.t_final, args.n_batch, args.repeats, args.slow_repeats, args.law_calls
+    t_final, n_batch, repeats, slow_repeats, law_calls = (
+        args.t_final,
+        args.n_batch,
+        args.repeats,
+        args.slow_repeats,
+        args.law_calls,
+    )
     if args.quick:
         t_final, n_batch, repeats, slow_repeats, law_calls = 0.2, 64, 2, 1, 10_000
     dt = 1e-3
@@ -117,6 +146,7 @@ def run(args: argparse.Namespace) -> int:
 
     log("importing and compiling (from the cache when it exists)")
     import dipc
+
     from .. import engine, kernels
     from ..batch import simulate_batch
     from ..simulate import simulate
@@ -159,27 +189,38 @@ def run(args: argparse.Namespace) -> int:
             notes["python-control"] = "not installed (pip install 'dipc[bench]')"
             log("python-control not installed: skipped")
         else:
-            plant_sys = control.nlsys(lambda t, x, u, params: np.array(kernels.derivative(x, u[0], P)), None,
-                                      inputs=1, states=6, outputs=6, name="dipc_plant")
-            loop_sys = control.nlsys(lambda t, x, u, params: closed_loop(t, x), None, inputs=0, states=6,
-                                     outputs=6, name="dipc_dbsmc")
+            plant_sys = control.nlsys(
+                lambda t, x, u, params: np.array(kernels.derivative(x, u[0], P)),
+                None,
+                inputs=1,
+                states=6,
+                outputs=6,
+                name="dipc_plant",
+            )
+            loop_sys = control.nlsys(
+                lambda t, x, u, params: closed_loop(t, x), None, inputs=0, states=6, outputs=6, name="dipc_dbsmc"
+            )
             out = {}
 
             def pc_step(k, x, u):
-                r = control.input_output_response(plant_sys, [k * dt, (k + 1) * dt], u, x, solve_ivp_method="RK45",
-                                                  solve_ivp_kwargs={"rtol": 1e-8})
+                r = control.input_output_response(
+                    plant_sys, [k * dt, (k + 1) * dt], u, x, solve_ivp_method="RK45", solve_ivp_kwargs={"rtol": 1e-8}
+                )
                 return r.states[:, -1]
 
             def pc():
                 out["r"] = zoh_loop(pc_step)
 
             def pc_cont():
-                out["c"] = control.input_output_response(loop_sys, grid, 0.0, x0, solve_ivp_method="RK45",
-                                                         solve_ivp_kwargs={"rtol": 1e-8}).states.T
+                out["c"] = control.input_output_response(
+                    loop_sys, grid, 0.0, x0, solve_ivp_method="RK45", solve_ivp_kwargs={"rtol": 1e-8}
+                ).states.T
 
             results["python-control"] = _median_time(pc, slow_repeats, "python-control (ZOH)", log)
             deviation["python-control"] = float(np.max(np.abs(out["r"] - xs_ref)[:, [2, 4]]))
-            info["python-control, continuous u"] = _median_time(pc_cont, slow_repeats, "python-control (continuous)", log)
+            info["python-control, continuous u"] = _median_time(
+                pc_cont, slow_repeats, "python-control (continuous)", log
+            )
             deviation["python-control, continuous u"] = float(np.max(np.abs(out["c"] - xs_ref)[:, [2, 4]]))
 
     if "solve_ivp" not in skip:
@@ -188,8 +229,9 @@ def run(args: argparse.Namespace) -> int:
         out = {}
 
         def si_step(k, x, u):
-            r = solve_ivp(lambda t, y: np.array(kernels.derivative(y, u, P)), (k * dt, (k + 1) * dt), x,
-                          method="RK45", rtol=1e-8)
+            r = solve_ivp(
+                lambda t, y: np.array(kernels.derivative(y, u, P)), (k * dt, (k + 1) * dt), x, method="RK45", rtol=1e-8
+            )
             return r.y[:, -1]
 
         def si():
@@ -249,8 +291,9 @@ def run(args: argparse.Namespace) -> int:
     for m in METHODS:
         if m in results:
             s = results[m]
-            rows.append({"method": m, "median_s_per_trajectory": s, "ns_per_step": s / n * 1e9,
-                         "traj_steps_per_s": n / s})
+            rows.append(
+                {"method": m, "median_s_per_trajectory": s, "ns_per_step": s / n * 1e9, "traj_steps_per_s": n / s}
+            )
 
     # ---- controller cost per evaluation
     log("controller cost per evaluation")
@@ -269,27 +312,44 @@ def run(args: argparse.Namespace) -> int:
     # ---- report
     import numba
 
-    print(f"dipc bench: DB-SMC closed loop, nominal plant, x0=(0, 0, pi/12, 0, 0.1, 0), {n * dt:g} s at 1 kHz "
-          f"({n} RK4 steps); numba {numba.__version__}, {numba.get_num_threads()} threads")
-    print(f"{'method':<29} {'median/traj':>12} {'ns/step':>12} {'traj-steps/s':>14} {'repeats':>8} "
-          f"{'max|dphi| vs ZOH':>17}")
-    reps_of = {"python-control": slow_repeats, "solve_ivp": slow_repeats, "numpy": slow_repeats,
-               "compiled": max(repeats, 5) * 5, "compiled-batch": repeats}
+    print(
+        f"dipc bench: DB-SMC closed loop, nominal plant, x0=(0, 0, pi/12, 0, 0.1, 0), {n * dt:g} s at 1 kHz "
+        f"({n} RK4 steps); numba {numba.__version__}, {numba.get_num_threads()} threads"
+    )
+    print(
+        f"{'method':<29} {'median/traj':>12} {'ns/step':>12} {'traj-steps/s':>14} {'repeats':>8} "
+        f"{'max|dphi| vs ZOH':>17}"
+    )
+    reps_of = {
+        "python-control": slow_repeats,
+        "solve_ivp": slow_repeats,
+        "numpy": slow_repeats,
+        "compiled": max(repeats, 5) * 5,
+        "compiled-batch": repeats,
+    }
     for r in rows:
         m = r["method"]
-        print(f"{m:<29} {_fmt_time(r['median_s_per_trajectory']):>12} {r['ns_per_step']:>12.1f} "
-              f"{r['traj_steps_per_s']:>14.3e} {reps_of[m]:>8} {deviation[m]:>17.2e}")
+        print(
+            f"{m:<29} {_fmt_time(r['median_s_per_trajectory']):>12} {r['ns_per_step']:>12.1f} "
+            f"{r['traj_steps_per_s']:>14.3e} {reps_of[m]:>8} {deviation[m]:>17.2e}"
+        )
     for m, s in info.items():
-        print(f"{m:<29} {_fmt_time(s):>12} {s / n * 1e9:>12.1f} {n / s:>14.3e} {info_repeats.get(m, slow_repeats):>8} "
-              f"{deviation[m]:>17.2e}   ({notes_info.get(m, 'not a ZOH loop; not in --json')})")
+        print(
+            f"{m:<29} {_fmt_time(s):>12} {s / n * 1e9:>12.1f} {n / s:>14.3e} {info_repeats.get(m, slow_repeats):>8} "
+            f"{deviation[m]:>17.2e}   ({notes_info.get(m, 'not a ZOH loop; not in --json')})"
+        )
     for m, why in notes.items():
         print(f"{m:<29} skipped: {why}")
     if "compiled-batch" in results:
-        print(f"(compiled-batch: N = {n_batch} trajectories per call, time per trajectory = call time / N; "
-              f"lock-step lanes of {engine.LANES} runs, SIMD across runs)")
+        print(
+            f"(compiled-batch: N = {n_batch} trajectories per call, time per trajectory = call time / N; "
+            f"lock-step lanes of {engine.LANES} runs, SIMD across runs)"
+        )
         m1 = "compiled-batch, lanes=1"
-        print(f"compiled-batch lanes speed-up: {info[m1] / results['compiled-batch']:.2f}x vs {m1} "
-              f"(the two alternate, {repeats} calls each)")
+        print(
+            f"compiled-batch lanes speed-up: {info[m1] / results['compiled-batch']:.2f}x vs {m1} "
+            f"(the two alternate, {repeats} calls each)"
+        )
     for fast in ("compiled", "compiled-batch"):
         if fast not in results:
             continue
@@ -297,11 +357,15 @@ def run(args: argparse.Namespace) -> int:
         print(f"{fast} speed-up: " + ", ".join(ratios))
     print()
     print("controller cost per evaluation (states along the DB-SMC trajectory)")
-    print(f"{'controller':<10} {'compiled':>10} {'share 1 kHz':>12} {'share 10 kHz':>13} {'python call':>12} "
-          f"{'share 1 kHz':>12} {'share 10 kHz':>13}")
+    print(
+        f"{'controller':<10} {'compiled':>10} {'share 1 kHz':>12} {'share 10 kHz':>13} {'python call':>12} "
+        f"{'share 1 kHz':>12} {'share 10 kHz':>13}"
+    )
     for name, comp_s, py_s in law_rows:
-        print(f"{name:<10} {_fmt_time(comp_s):>10} {comp_s / 1e-3:>12.4%} {comp_s / 1e-4:>13.4%} "
-              f"{_fmt_time(py_s):>12} {py_s / 1e-3:>12.2%} {py_s / 1e-4:>13.2%}")
+        print(
+            f"{name:<10} {_fmt_time(comp_s):>10} {comp_s / 1e-3:>12.4%} {comp_s / 1e-4:>13.4%} "
+            f"{_fmt_time(py_s):>12} {py_s / 1e-3:>12.2%} {py_s / 1e-4:>13.2%}"
+        )
     if args.quick:
         print("(--quick: tiny sizes, the numbers are not meaningful)")
 

@@ -7,11 +7,21 @@ import math
 import os
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
-__all__ = ["CLIError", "Parser", "parse_assignments", "atomic_write", "check_output_path", "finite_float",
-           "positive_float", "positive_int", "nonnegative_int", "progress"]
+__all__ = [
+    "CLIError",
+    "Parser",
+    "parse_assignments",
+    "atomic_write",
+    "check_output_path",
+    "finite_float",
+    "positive_float",
+    "positive_int",
+    "nonnegative_int",
+    "progress",
+]
 
 EXIT_USAGE = 2
 
@@ -76,7 +86,9 @@ def nonnegative_int(text: str) -> int:
     return _int_at_least(text, 0, "non-negative")
 
 
-def check_output_path(path: str | os.PathLike, option: str = "--output", suffixes: tuple[str, ...] | None = None) -> Path:
+def check_output_path(
+    path: str | os.PathLike, option: str = "--output", suffixes: tuple[str, ...] | None = None
+) -> Path:
     """Validate an output file path before any work: known suffix, writable existing directory."""
     p = Path(path)
     if suffixes is not None and p.suffix.lower() not in suffixes:
@@ -118,5 +130,4 @@ def progress(iterable, *, total: int | None = None, desc: str = "", enabled: boo
     """A tqdm progress bar on stderr (disabled with ``enabled=False``)."""
     from tqdm import tqdm
 
-    return tqdm(iterable, total=total, desc=desc, disable=not enabled, file=sys.stderr, leave=False,
-                dynamic_ncols=True)
+    return tqdm(iterable, total=total, desc=desc, disable=not enabled, file=sys.stderr, leave=False, dynamic_ncols=True)

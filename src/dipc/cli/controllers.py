@@ -7,10 +7,11 @@ import numpy as np
 
 def register(sub) -> None:
     p = sub.add_parser(
-        "controllers", help="list the controllers with their parameters, defaults and units",
+        "controllers",
+        help="list the controllers with their parameters, defaults and units",
         description="List every controller usable with 'dipc simulate --controller NAME' and its "
-                    "parameters (set them with --set NAME=VALUE). For LQR also the gain K and the "
-                    "closed-loop poles of the default design.",
+        "parameters (set them with --set NAME=VALUE). For LQR also the gain K and the "
+        "closed-loop poles of the default design.",
     )
     p.add_argument("name", nargs="?", default=None, help="show only this controller")
     p.set_defaults(handler=run)

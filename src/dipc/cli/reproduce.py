@@ -13,14 +13,17 @@ from .common import CLIError, nonnegative_int
 
 def register(sub) -> None:
     p = sub.add_parser(
-        "reproduce", help="reproduce the paper's figures, Table 2 and check its claims",
+        "reproduce",
+        help="reproduce the paper's figures, Table 2 and check its claims",
         description="Run every study of the paper's sections 4-6 (nominal run, mass variations, initial "
-                    "conditions, actuator disturbance, Table 2 with its sensitivity) and write, in one folder, the "
-                    "figures (fig03_cart.png ... fig15_dist_phi2.png), metrics.csv, table2.csv/.md, claims.md and "
-                    "report.md/report.html.  See docs/reproduction.md.",
+        "conditions, actuator disturbance, Table 2 with its sensitivity) and write, in one folder, the "
+        "figures (fig03_cart.png ... fig15_dist_phi2.png), metrics.csv, table2.csv/.md, claims.md and "
+        "report.md/report.html.  See docs/reproduction.md.",
         epilog="Example: dipc reproduce --out results   (a few seconds once the compile cache exists)",
     )
-    p.add_argument("--out", default="results", metavar="DIR", help="output folder, created if missing (default results/)")
+    p.add_argument(
+        "--out", default="results", metavar="DIR", help="output folder, created if missing (default results/)"
+    )
     p.add_argument("--quick", action="store_true", help="short horizon and reduced case sets (for tests)")
     p.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the random disturbance (default 0)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
@@ -55,6 +58,9 @@ def run(args: argparse.Namespace) -> int:
         raise CLIError(f"--out: cannot write in {str(out)!r} ({exc.strerror or exc})") from None
     claims = ctx["claims"]
     counts = ", ".join(f"{sum(c.verdict == v for c in claims)} {v}" for v in VERDICTS)
-    print(f"dipc reproduce: {len(ctx['runs'])} runs, {len(ctx['files'])} files in {out}/ "
-          f"({time.perf_counter() - t0:.1f} s); claims: {counts}", file=sys.stdout)
+    print(
+        f"dipc reproduce: {len(ctx['runs'])} runs, {len(ctx['files'])} files in {out}/ "
+        f"({time.perf_counter() - t0:.1f} s); claims: {counts}",
+        file=sys.stdout,
+    )
     return 0

@@ -13,8 +13,14 @@ import numpy as np
 
 from .common import CLIError, check_output_path, finite_float, parse_assignments, positive_float, positive_int
 
-_STATE_OPTS = (("x0", "x0"), ("x0_dot", "x0-dot"), ("phi1", "phi1"), ("phi1_dot", "phi1-dot"),
-               ("phi2", "phi2"), ("phi2_dot", "phi2-dot"))
+_STATE_OPTS = (
+    ("x0", "x0"),
+    ("x0_dot", "x0-dot"),
+    ("phi1", "phi1"),
+    ("phi1_dot", "phi1-dot"),
+    ("phi2", "phi2"),
+    ("phi2_dot", "phi2-dot"),
+)
 _SIM_KEYS = {"t_final", "dt", "substeps", "u_max", "track_limit", "method", *[k for k, _ in _STATE_OPTS]}
 
 
@@ -22,34 +28,63 @@ def register(sub) -> None:
     from ..controllers import CONTROLLERS
 
     p = sub.add_parser(
-        "simulate", help="simulate one closed-loop run",
+        "simulate",
+        help="simulate one closed-loop run",
         description="Simulate the DIPC under a controller from an initial state and write the run "
-                    "(JSON or CSV by the --output extension). Angles in rad, positions in m, force in N.",
+        "(JSON or CSV by the --output extension). Angles in rad, positions in m, force in N.",
         epilog="Example: dipc simulate --controller dbsmc --phi1 0.2618 --phi2 0.1 --set c2=6.5 --output run.json",
     )
-    p.add_argument("--controller", choices=sorted(CONTROLLERS), default=None,
-                   help="control law (default: none, or [controller] name in --config)")
-    p.add_argument("--set", action="append", metavar="NAME=VALUE", default=[],
-                   help="controller parameter (repeatable); see 'dipc controllers'")
-    p.add_argument("--param", action="append", metavar="NAME=VALUE", default=[],
-                   help="plant parameter (repeatable), a field of DIPCParams, e.g. m_c=1.0; "
-                        "the controller is designed on the same values unless --model-param says otherwise")
-    p.add_argument("--model-param", action="append", metavar="NAME=VALUE", default=[],
-                   help="parameter of the controller's design model only (repeatable): plant/model mismatch")
+    p.add_argument(
+        "--controller",
+        choices=sorted(CONTROLLERS),
+        default=None,
+        help="control law (default: none, or [controller] name in --config)",
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="NAME=VALUE",
+        default=[],
+        help="controller parameter (repeatable); see 'dipc controllers'",
+    )
+    p.add_argument(
+        "--param",
+        action="append",
+        metavar="NAME=VALUE",
+        default=[],
+        help="plant parameter (repeatable), a field of DIPCParams, e.g. m_c=1.0; "
+        "the controller is designed on the same values unless --model-param says otherwise",
+    )
+    p.add_argument(
+        "--model-param",
+        action="append",
+        metavar="NAME=VALUE",
+        default=[],
+        help="parameter of the controller's design model only (repeatable): plant/model mismatch",
+    )
     for key, opt in _STATE_OPTS:
         unit = "m" if key == "x0" else "m/s" if key == "x0_dot" else "rad" if key in ("phi1", "phi2") else "rad/s"
-        p.add_argument(f"--{opt}", dest=key, type=finite_float, default=None, help=f"initial {key} [{unit}] (default 0)")
+        p.add_argument(
+            f"--{opt}", dest=key, type=finite_float, default=None, help=f"initial {key} [{unit}] (default 0)"
+        )
     p.add_argument("--t-final", type=positive_float, default=None, help="horizon [s] (default 10)")
     p.add_argument("--dt", type=positive_float, default=None, help="control period [s] (default 0.001)")
     p.add_argument("--substeps", type=positive_int, default=None, help="RK4 steps per control period (default 1)")
     p.add_argument("--u-max", type=positive_float, default=None, help="actuator saturation [N] (default none)")
     p.add_argument("--track-limit", type=positive_float, default=None, help="cart track half-length [m] (default none)")
-    p.add_argument("--method", choices=("auto", "numpy", "compiled"), default=None, help="simulation path (default auto)")
-    p.add_argument("--config", metavar="FILE.toml", default=None,
-                   help="TOML with [plant], [model], [controller] (name + parameters) and [simulation] tables; "
-                        "command-line options override it")
-    p.add_argument("--output", "--out", dest="output", metavar="FILE", default=None,
-                   help="write the run to FILE (.json or .csv)")
+    p.add_argument(
+        "--method", choices=("auto", "numpy", "compiled"), default=None, help="simulation path (default auto)"
+    )
+    p.add_argument(
+        "--config",
+        metavar="FILE.toml",
+        default=None,
+        help="TOML with [plant], [model], [controller] (name + parameters) and [simulation] tables; "
+        "command-line options override it",
+    )
+    p.add_argument(
+        "--output", "--out", dest="output", metavar="FILE", default=None, help="write the run to FILE (.json or .csv)"
+    )
     p.add_argument("--plot", metavar="FILE.png", default=None, help="also save a plot of the run")
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
     p.set_defaults(handler=run)
@@ -69,12 +104,14 @@ def _load_config(path: str) -> dict[str, Any]:
         raise CLIError(f"--config: unknown table(s) {', '.join(unknown)}; use plant, model, controller, simulation")
     sim_unknown = sorted(set(data.get("simulation", {})) - _SIM_KEYS)
     if sim_unknown:
-        raise CLIError(f"--config: unknown [simulation] key(s) {', '.join(sim_unknown)}; valid: {', '.join(sorted(_SIM_KEYS))}")
+        raise CLIError(
+            f"--config: unknown [simulation] key(s) {', '.join(sim_unknown)}; valid: {', '.join(sorted(_SIM_KEYS))}"
+        )
     return data
 
 
 def _plant_from(base: dict[str, Any], overrides: dict[str, str], option: str):
-    from ..params import DIPCParams, FIELD_NAMES
+    from ..params import FIELD_NAMES, DIPCParams
 
     values: dict[str, Any] = dict(base)
     for key, text in overrides.items():
@@ -146,7 +183,10 @@ def run(args: argparse.Namespace) -> int:
         save_figure(plot_run([result]), args.plot)
     if not args.quiet:
         x = result.x[-1]
-        print(f"{result.controller}: status={result.status} t_end={result.t[-1]:.3f} s "
-              f"peak|u|={np.max(np.abs(result.u)):.3f} N final x0={x[0]:.4g} m phi1={x[2]:.4g} rad phi2={x[4]:.4g} rad"
-              + (f" -> {args.output}" if args.output else ""), file=sys.stdout)
+        print(
+            f"{result.controller}: status={result.status} t_end={result.t[-1]:.3f} s "
+            f"peak|u|={np.max(np.abs(result.u)):.3f} N final x0={x[0]:.4g} m phi1={x[2]:.4g} rad phi2={x[4]:.4g} rad"
+            + (f" -> {args.output}" if args.output else ""),
+            file=sys.stdout,
+        )
     return 0

@@ -13,8 +13,18 @@ from .lqr import LQR, LQRDesign, lqr_design
 from .smc import SMC, ackermann_surface
 
 __all__ = [
-    "CONTROLLERS", "Controller", "ControllerBase", "NoControl", "ParamSpec",
-    "DBSMC", "LQR", "LQRDesign", "lqr_design", "SMC", "ackermann_surface", "make_controller",
+    "CONTROLLERS",
+    "Controller",
+    "ControllerBase",
+    "NoControl",
+    "ParamSpec",
+    "DBSMC",
+    "LQR",
+    "LQRDesign",
+    "lqr_design",
+    "SMC",
+    "ackermann_surface",
+    "make_controller",
 ]
 
 CONTROLLERS: dict[str, type[ControllerBase]] = {
@@ -25,7 +35,9 @@ CONTROLLERS: dict[str, type[ControllerBase]] = {
 }
 
 
-def make_controller(name: str, settings: dict[str, str] | None = None, model: DIPCParams | None = None) -> ControllerBase:
+def make_controller(
+    name: str, settings: dict[str, str] | None = None, model: DIPCParams | None = None
+) -> ControllerBase:
     """Controller ``name`` (one of ``CONTROLLERS``) with ``settings`` as ``--set`` strings."""
     if name not in CONTROLLERS:
         raise ValueError(f"unknown controller {name!r}; choose from {', '.join(CONTROLLERS)}")

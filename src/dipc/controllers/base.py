@@ -107,11 +107,11 @@ class ControllerBase:
         """Exact ``du/dx`` at the upright equilibrium, shape (6,) (linear zone of every sat)."""
         return np.zeros(6)
 
-    def replace(self, **changes: Any) -> "ControllerBase":
+    def replace(self, **changes: Any) -> ControllerBase:
         return dataclasses.replace(self, **changes)
 
     @classmethod
-    def from_settings(cls, settings: dict[str, str], model: DIPCParams | None = None) -> "ControllerBase":
+    def from_settings(cls, settings: dict[str, str], model: DIPCParams | None = None) -> ControllerBase:
         """Build from ``--set NAME=VALUE`` strings; unknown names raise ``ValueError``."""
         by_name = {s.name: s for s in cls.specs}
         kwargs: dict[str, Any] = {}
@@ -140,7 +140,9 @@ class ControllerBase:
             d = defaults.get(s.name)
             if s.vector and d is not None:
                 d = ",".join(f"{v:g}" for v in d)
-            rows.append((s.name, "" if d is None else f"{d:g}" if isinstance(d, float) else str(d), s.unit, s.description))
+            rows.append(
+                (s.name, "" if d is None else f"{d:g}" if isinstance(d, float) else str(d), s.unit, s.description)
+            )
         return rows
 
 

@@ -33,7 +33,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .. import kernels, model as _model
+from .. import kernels
+from .. import model as _model
 from .base import ControllerBase, ParamSpec, check_finite, check_positive
 
 __all__ = ["DBSMC"]
@@ -92,8 +93,22 @@ class DBSMC(ControllerBase):
             object.__setattr__(self, name, v)
 
     def _pack(self) -> np.ndarray:
-        head = [self.yd0, self.yd1, self.yd2, self.c0, self.c1, self.c2, self.c3, self.C,
-                self.Delta, self.Dz1, self.Dz2, self.zu1, self.zu2, self.g2_min]
+        head = [
+            self.yd0,
+            self.yd1,
+            self.yd2,
+            self.c0,
+            self.c1,
+            self.c2,
+            self.c3,
+            self.C,
+            self.Delta,
+            self.Dz1,
+            self.Dz2,
+            self.zu1,
+            self.zu2,
+            self.g2_min,
+        ]
         recip = [1.0 / self.Dz1, 1.0 / self.Dz2, 1.0 / self.Delta if self.Delta > 0 else 0.0]
         out = np.concatenate([np.array(head, dtype=np.float64), self.model.as_array(), np.array(recip)])
         if out.size != kernels.DB_LEN:  # pragma: no cover - layout guard
@@ -105,7 +120,7 @@ class DBSMC(ControllerBase):
         x = np.asarray(x, dtype=np.float64)
         names = ("e0", "e1", "e2", "s0", "z_D1", "s_d1", "z_D2", "s_d2")
         out = dict(zip(names, (float(v) for v in kernels.dbsmc_signals(x, self._packed))))
-        out["g2"] = float(kernels.affine_terms(x, self._packed[kernels.DB_MODEL:kernels.DB_MODEL + 10])[5])
+        out["g2"] = float(kernels.affine_terms(x, self._packed[kernels.DB_MODEL : kernels.DB_MODEL + 10])[5])
         return out
 
     def surface_gradient(self) -> np.ndarray:

@@ -7,7 +7,8 @@ from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
-from .. import kernels, model as _model
+from .. import kernels
+from .. import model as _model
 from .base import ControllerBase, ParamSpec, check_finite, check_positive
 
 __all__ = ["LQR", "LQRDesign", "lqr_design", "DEFAULT_Q", "DEFAULT_R"]

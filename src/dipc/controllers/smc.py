@@ -18,7 +18,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .. import kernels, model as _model
+from .. import kernels
+from .. import model as _model
 from .base import ControllerBase, ParamSpec, check_finite, check_positive
 
 __all__ = ["SMC", "ackermann_surface", "DEFAULT_POLES"]

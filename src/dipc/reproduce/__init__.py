@@ -43,8 +43,10 @@ def write_tables(ctx: dict[str, Any], out_dir: Path) -> None:
     _write_text(out_dir / "metrics.csv", metrics_csv(ctx["runs"]))
     _write_text(out_dir / "table2.csv", T.table2_csv(ctx["table2_rows"]))
     _write_text(out_dir / "table2_sensitivity.csv", T.sensitivity_csv(ctx["sensitivity"]))
-    _write_text(out_dir / "table2.md", T.table2_md(ctx["table2_rows"], ctx["reductions"], ctx["sensitivity"], cfg,
-                                                   ctx["normalisation"]))
+    _write_text(
+        out_dir / "table2.md",
+        T.table2_md(ctx["table2_rows"], ctx["reductions"], ctx["sensitivity"], cfg, ctx["normalisation"]),
+    )
     _write_text(out_dir / "claims.md", claims_md(ctx["claims"]))
     _write_text(out_dir / "claims.csv", claims_csv(ctx["claims"]))
 
@@ -55,17 +57,24 @@ def analyse(runs: list[Run], cfg: Config) -> dict[str, Any]:
     from .claims import build_claims
 
     rows = T.main_rows(runs, cfg)
-    return {"cfg": cfg, "runs": runs, "table2_rows": rows, "reductions": T.reductions(rows),
-            "sensitivity": T.sensitivity_rows(runs, cfg), "normalisation": T.normalisation(runs, cfg),
-            "claims": build_claims(runs, cfg)}
+    return {
+        "cfg": cfg,
+        "runs": runs,
+        "table2_rows": rows,
+        "reductions": T.reductions(rows),
+        "sensitivity": T.sensitivity_rows(runs, cfg),
+        "normalisation": T.normalisation(runs, cfg),
+        "claims": build_claims(runs, cfg),
+    }
 
 
-def run_reproduction(out_dir: str | Path = "results", quick: bool = False, seed: int = 0, progress: bool = True,
-                     figures: bool = True) -> dict[str, Any]:
+def run_reproduction(
+    out_dir: str | Path = "results", quick: bool = False, seed: int = 0, progress: bool = True, figures: bool = True
+) -> dict[str, Any]:
     """Run every study, write every output into ``out_dir`` (created if missing); returns the context
     (``cfg``, ``runs``, tables, ``claims``, ``files``)."""
     from ..cli.common import progress as bar
-    from .figures import FIGURES, make_figures
+    from .figures import make_figures
     from .report import build_report
 
     out = Path(out_dir)

@@ -7,8 +7,8 @@ the point of that panel.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -21,8 +21,15 @@ STRIDE = 5
 _COLORS = {"dbsmc": "C0", "lqr": "C1", "smc": "C2", "dbsmc-sign": "C3"}
 _NAMES = {"dbsmc": "DB-SMC", "lqr": "LQR", "smc": "SMC", "dbsmc-sign": "DB-SMC, sign() (eq. 25)"}
 _COL = {"x0": 0, "x0_dot": 1, "phi1": 2, "phi1_dot": 3, "phi2": 4, "phi2_dot": 5}
-_YLABEL = {"x0": "x0 [m]", "x0_dot": "x0_dot [m/s]", "phi1": "phi1 [rad]", "phi1_dot": "phi1_dot [rad/s]",
-           "phi2": "phi2 [rad]", "phi2_dot": "phi2_dot [rad/s]", "u": "u [N]"}
+_YLABEL = {
+    "x0": "x0 [m]",
+    "x0_dot": "x0_dot [m/s]",
+    "phi1": "phi1 [rad]",
+    "phi1_dot": "phi1_dot [rad/s]",
+    "phi2": "phi2 [rad]",
+    "phi2_dot": "phi2_dot [rad/s]",
+    "u": "u [N]",
+}
 
 
 def _y(run: Run, sig: str) -> np.ndarray:
@@ -47,8 +54,14 @@ def _finish(fig, axes, title: str, xlabel: str = "time t [s]"):
     fig.suptitle(title, fontsize=11)
     # fixed margins instead of tight_layout (which draws the figure once more, a third of the time)
     h = fig.get_figheight()
-    fig.subplots_adjust(left=0.1, right=0.98, top=1 - 0.55 / h, bottom=0.5 / h, hspace=0.42 * 2.6 / max(
-        h / max(len(np.atleast_2d(axes)), 1), 1.0), wspace=0.22)
+    fig.subplots_adjust(
+        left=0.1,
+        right=0.98,
+        top=1 - 0.55 / h,
+        bottom=0.5 / h,
+        hspace=0.42 * 2.6 / max(h / max(len(np.atleast_2d(axes)), 1), 1.0),
+        wspace=0.22,
+    )
     return fig
 
 
@@ -57,8 +70,15 @@ def _nominal(runs, sigs, title, letters=("(a)", "(b)")):
     for ax, sig, letter in zip(axes[:, 0], sigs, letters):
         for c in ("lqr", "smc", "dbsmc"):
             run = find(runs, "nominal", c, "nominal")
-            _plot(ax, run, sig, label=_NAMES[c], color=_COLORS[c], lw=1.6 if c == "dbsmc" else 1.0,
-                  zorder=3 if c == "dbsmc" else 2)
+            _plot(
+                ax,
+                run,
+                sig,
+                label=_NAMES[c],
+                color=_COLORS[c],
+                lw=1.6 if c == "dbsmc" else 1.0,
+                zorder=3 if c == "dbsmc" else 2,
+            )
         ax.set_ylabel(_YLABEL[sig])
         ax.set_title(f"{letter} {sig}", fontsize=9, loc="left")
     axes[0, 0].legend(fontsize=8, loc="best")
@@ -98,8 +118,15 @@ def fig_sign(runs, cfg):
     for ax, sig in zip(axes[:, 0], ("x0", "phi1", "phi2", "u")):
         for c in ("dbsmc-sign", "dbsmc"):
             run = find(runs, "nominal", c, "nominal")
-            _plot(ax, run, sig, stride=1 if (sig == "u" and c == "dbsmc-sign") else STRIDE, label=_NAMES[c],
-                  color=_COLORS[c], lw=0.6 if c == "dbsmc-sign" else 1.6)
+            _plot(
+                ax,
+                run,
+                sig,
+                stride=1 if (sig == "u" and c == "dbsmc-sign") else STRIDE,
+                label=_NAMES[c],
+                color=_COLORS[c],
+                lw=0.6 if c == "dbsmc-sign" else 1.6,
+            )
         ax.set_ylabel(_YLABEL[sig])
     axes[0, 0].legend(fontsize=8)
     return _finish(fig, axes, "DB-SMC: sign() of eq. (25) as printed vs the Delta = 5 boundary layer")
@@ -176,8 +203,15 @@ def _dist(runs, cfg, sig, number, what):
     profiles = [p for p in cfg.disturbances]
     fig, axes = new_figure(len(profiles), 1, figsize=(8, 2.2 * len(profiles)))
     for ax, p in zip(axes[:, 0], profiles):
-        _plot(ax, find(runs, "disturbance", "dbsmc", "none"), sig, label="DB-SMC, no disturbance", color="k",
-              lw=0.8, ls="--")
+        _plot(
+            ax,
+            find(runs, "disturbance", "dbsmc", "none"),
+            sig,
+            label="DB-SMC, no disturbance",
+            color="k",
+            lw=0.8,
+            ls="--",
+        )
         _plot(ax, find(runs, "disturbance", "lqr", p), sig, label="LQR", color=_COLORS["lqr"], lw=0.8, alpha=0.6)
         _plot(ax, find(runs, "disturbance", "dbsmc", p), sig, label="DB-SMC", color=_COLORS["dbsmc"], lw=1.3)
         ax.set_title(describe(p), fontsize=9, loc="left")
@@ -217,8 +251,9 @@ FIGURES: dict[str, tuple[Callable, str]] = {
 }
 
 
-def make_figures(runs: list[Run], cfg: Config, out_dir: Path, progress: Callable | None = None,
-                 dpi: int = 100) -> list[str]:
+def make_figures(
+    runs: list[Run], cfg: Config, out_dir: Path, progress: Callable | None = None, dpi: int = 100
+) -> list[str]:
     """Draw and save every figure of :data:`FIGURES`; returns the file names written."""
     names = list(FIGURES)
     it = progress(names, total=len(names), desc="dipc reproduce: figures") if progress else names

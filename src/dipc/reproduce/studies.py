@@ -7,20 +7,36 @@ Every number the reproduction reports comes from the runs built here (see
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
 from ..analysis.metrics import DEFAULT_BANDS, metric_names, run_metrics
 from ..controllers import DBSMC, LQR, SMC
 from ..controllers.lqr import DEFAULT_Q, DEFAULT_R
-from ..disturbances import DISTURBANCES, describe as describe_disturbance, make_disturbance
+from ..disturbances import DISTURBANCES, make_disturbance
+from ..disturbances import describe as describe_disturbance
 from ..params import DIPCParams
 from ..simulate import SimResult, simulate
 
-__all__ = ["Config", "Run", "STUDIES", "CONTROLLER_LABELS", "make_controller", "plan", "run_all", "NOMINAL_X0",
-           "SETTLING_BANDS", "VELOCITY_BANDS", "ic_case", "mass_case", "metrics_columns", "metrics_row"]
+__all__ = [
+    "Config",
+    "Run",
+    "STUDIES",
+    "CONTROLLER_LABELS",
+    "make_controller",
+    "plan",
+    "run_all",
+    "NOMINAL_X0",
+    "SETTLING_BANDS",
+    "VELOCITY_BANDS",
+    "ic_case",
+    "mass_case",
+    "metrics_columns",
+    "metrics_row",
+]
 
 #: The paper's initial state (section 4): x0 = 0, phi1 = pi/12, phi2 = 0.1 rad, at rest.
 NOMINAL_X0: tuple[float, ...] = (0.0, 0.0, math.pi / 12, 0.0, 0.1, 0.0)
@@ -81,17 +97,31 @@ class Config:
     comparison: tuple[str, ...] = ("dbsmc", "lqr", "smc")
 
     @classmethod
-    def make(cls, quick: bool = False, seed: int = 0) -> "Config":
+    def make(cls, quick: bool = False, seed: int = 0) -> Config:
         if not quick:
             return cls(quick=False, seed=seed)
-        return cls(quick=True, seed=seed, t_sim=10.0, t_table=10.0, horizons=(5.0, 10.0), mass_factors=(0.5, 1.5),
-                   ic_phi1=(math.pi / 12, math.pi / 8), weightings=("default", "R*10"))
+        return cls(
+            quick=True,
+            seed=seed,
+            t_sim=10.0,
+            t_table=10.0,
+            horizons=(5.0, 10.0),
+            mass_factors=(0.5, 1.5),
+            ic_phi1=(math.pi / 12, math.pi / 8),
+            weightings=("default", "R*10"),
+        )
 
     def describe(self) -> dict[str, Any]:
         return {
-            "quick": self.quick, "seed": self.seed, "dt": self.dt, "t_sim": self.t_sim, "t_table": self.t_table,
-            "horizons": list(self.horizons), "mass_factors": list(self.mass_factors),
-            "ic_phi1": list(self.ic_phi1), "ic_phi2": list(self.ic_phi2),
+            "quick": self.quick,
+            "seed": self.seed,
+            "dt": self.dt,
+            "t_sim": self.t_sim,
+            "t_table": self.t_table,
+            "horizons": list(self.horizons),
+            "mass_factors": list(self.mass_factors),
+            "ic_phi1": list(self.ic_phi1),
+            "ic_phi2": list(self.ic_phi2),
             "disturbances": {name: describe_disturbance(name) for name in self.disturbances},
             "lqr_weightings": list(self.weightings),
         }
@@ -151,13 +181,22 @@ def plan(cfg: Config) -> list[Run]:
         runs.append(Run("mass", c, "nominal", NOMINAL_X0, nominal, info={"mass": "none", "factor": 1.0}))
         for which in ("m_c", "m_p1", "m_p2", "all"):
             for f in cfg.mass_factors:
-                runs.append(Run("mass", c, mass_case(which, f), NOMINAL_X0, _scaled_plant(which, f),
-                                info={"mass": which, "factor": f}))
+                runs.append(
+                    Run(
+                        "mass",
+                        c,
+                        mass_case(which, f),
+                        NOMINAL_X0,
+                        _scaled_plant(which, f),
+                        info={"mass": which, "factor": f},
+                    )
+                )
     for c in cfg.comparison:
         for p1 in cfg.ic_phi1:
             for p2 in cfg.ic_phi2:
-                runs.append(Run("ic", c, ic_case(p1, p2), (0.0, 0.0, p1, 0.0, p2, 0.0), nominal,
-                                info={"phi1": p1, "phi2": p2}))
+                runs.append(
+                    Run("ic", c, ic_case(p1, p2), (0.0, 0.0, p1, 0.0, p2, 0.0), nominal, info={"phi1": p1, "phi2": p2})
+                )
     for c in cfg.comparison:
         runs.append(Run("disturbance", c, "none", NOMINAL_X0, nominal, info={"profile": "none"}))
         for name in cfg.disturbances:
@@ -175,8 +214,9 @@ def execute(run: Run, cfg: Config) -> Run:
     if run.disturbance is not None:
         seed = cfg.seed
         d = make_disturbance(run.disturbance, cfg.t_sim, cfg.dt, seed=seed)
-    run.result = simulate(controller, np.array(run.x0), params=run.plant, t_final=cfg.t_sim, dt=cfg.dt,
-                          disturbance=d, seed=seed)
+    run.result = simulate(
+        controller, np.array(run.x0), params=run.plant, t_final=cfg.t_sim, dt=cfg.dt, disturbance=d, seed=seed
+    )
     run.metrics = run_metrics(run.result, SETTLING_BANDS, VELOCITY_BANDS)
     return run
 
@@ -192,14 +232,21 @@ def run_all(cfg: Config, progress: Callable | None = None) -> list[Run]:
 
 def metrics_columns() -> list[str]:
     return ["study", "controller", "case", "status", "t_fail", "t_end"] + metric_names(
-        tuple(SETTLING_BANDS), tuple(VELOCITY_BANDS))
+        tuple(SETTLING_BANDS), tuple(VELOCITY_BANDS)
+    )
 
 
 def metrics_row(run: Run) -> dict[str, Any]:
     """One row of ``metrics.csv`` (undefined values as ``None``)."""
     r = run.result
-    row: dict[str, Any] = {"study": run.study, "controller": run.controller, "case": run.case, "status": r.status,
-                           "t_fail": r.t_fail, "t_end": float(r.t[-1])}
+    row: dict[str, Any] = {
+        "study": run.study,
+        "controller": run.controller,
+        "case": run.case,
+        "status": r.status,
+        "t_fail": r.t_fail,
+        "t_end": float(r.t[-1]),
+    }
     row.update(run.metrics)
     return row
 
