@@ -1,19 +1,45 @@
-"""Writing runs: JSON (arrays + metadata) and CSV (columns + ``#`` metadata lines), atomically."""
+"""Writing files atomically, and runs as JSON (arrays + metadata) or CSV (columns + ``#`` metadata lines)."""
 
 from __future__ import annotations
 
 import csv
 import json
 import math
+import os
+import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from .model import STATE_NAMES
 from .simulate import SimResult
+from .tables import STATE_NAMES
 
-__all__ = ["write_run", "run_to_json", "read_run_json", "RUN_COLUMNS", "json_safe"]
+__all__ = ["atomic_write", "write_run", "run_to_json", "read_run_json", "RUN_COLUMNS", "json_safe"]
 
 RUN_COLUMNS: tuple[str, ...] = ("t", *STATE_NAMES, "u")
+
+
+def atomic_write(path: str | os.PathLike, write: Callable[[object], None], mode: str = "w") -> None:
+    """Write through a temporary file in the same directory, then rename: never a partial file."""
+    p = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent if str(p.parent) else ".")
+    try:
+        with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8", "newline": ""})) as fh:
+            write(fh)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual mode
+        os.replace(tmp, p)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def json_safe(obj: Any) -> Any:
@@ -49,8 +75,6 @@ def _write_csv(result: SimResult, fh) -> None:
 
 def write_run(result: SimResult, path: str | Path) -> None:
     """Write ``result`` to ``path`` (``.json`` or ``.csv``) through a temporary file and a rename."""
-    from .cli.common import atomic_write
-
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".json":

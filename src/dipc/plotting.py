@@ -45,7 +45,7 @@ def plot_run(results: Sequence, *, labels: Sequence[str] | None = None, panels=_
 
 def save_figure(fig, path: str | Path, *, dpi: int = 110) -> None:
     """Save through a temporary file and rename (no partial file), then close the figure."""
-    from .cli.common import atomic_write
+    from .io import atomic_write
 
     path = Path(path)
     fmt = path.suffix.lstrip(".").lower() or "png"

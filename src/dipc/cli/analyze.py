@@ -115,14 +115,14 @@ def analysis_dict(controller, plant, t_final: float | None = None) -> dict:
 
 
 def run(args) -> int:
-    from ..cli.simulate import _plant_from
     from ..controllers import make_controller
     from .common import atomic_write
+    from .options import plant_from
 
     if args.json:
         check_output_path(args.json, "--json", (".json",))
-    plant = _plant_from({}, parse_assignments(args.param, "--param"), "--param")
-    model = _plant_from({}, parse_assignments(args.model_param, "--model-param"), "--model-param")
+    plant = plant_from({}, parse_assignments(args.param, "--param"), "--param")
+    model = plant_from({}, parse_assignments(args.model_param, "--model-param"), "--model-param")
     try:
         controller = make_controller(args.controller, parse_assignments(args.set, "--set"), model)
     except ValueError as exc:

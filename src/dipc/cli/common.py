@@ -1,14 +1,17 @@
-"""Shared CLI machinery: one-line errors with exit code 2, NAME=VALUE parsing, atomic writes."""
+"""Shared CLI machinery: one-line errors with exit code 2, NAME=VALUE parsing, path checks.
+
+``atomic_write`` and ``progress`` live in the library (:mod:`dipc.io`, :mod:`dipc.progress`) and
+are re-exported here for the commands."""
 
 from __future__ import annotations
 
 import argparse
 import math
 import os
-import sys
-import tempfile
-from collections.abc import Callable
 from pathlib import Path
+
+from ..io import atomic_write as atomic_write
+from ..progress import progress as progress
 
 __all__ = [
     "CLIError",
@@ -101,33 +104,3 @@ def check_output_path(
     if p.is_dir():
         raise CLIError(f"{option}: {str(p)!r} is a directory")
     return p
-
-
-def atomic_write(path: str | os.PathLike, write: Callable[[object], None], mode: str = "w") -> None:
-    """Write through a temporary file in the same directory, then rename: never a partial file."""
-    p = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent if str(p.parent) else ".")
-    try:
-        with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8", "newline": ""})) as fh:
-            write(fh)
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual mode
-        os.replace(tmp, p)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def progress(iterable, *, total: int | None = None, desc: str = "", enabled: bool = True):
-    """A tqdm progress bar on stderr (disabled with ``enabled=False``)."""
-    from tqdm import tqdm
-
-    return tqdm(iterable, total=total, desc=desc, disable=not enabled, file=sys.stderr, leave=False, dynamic_ncols=True)

@@ -23,7 +23,7 @@ OUTPUT_TABLES = ("metrics.csv", "table2.csv", "table2.md", "table2_sensitivity.c
 
 
 def _write_text(path: Path, text: str) -> None:
-    from ..cli.common import atomic_write
+    from ..io import atomic_write
 
     atomic_write(path, lambda fh: fh.write(text))
 
@@ -73,7 +73,7 @@ def run_reproduction(
 ) -> dict[str, Any]:
     """Run every study, write every output into ``out_dir`` (created if missing); returns the context
     (``cfg``, ``runs``, tables, ``claims``, ``files``)."""
-    from ..cli.common import progress as bar
+    from ..progress import progress as bar
     from .figures import make_figures
     from .report import build_report
 
