@@ -1,4 +1,4 @@
-"""``dipc analyze``: linearized closed loop about upright, sliding dynamics, g2 and settling estimates."""
+"""``dipc analyze``: parse, call :func:`dipc.analysis.summary.analyze_controller`, print, write the JSON."""
 
 from __future__ import annotations
 
@@ -51,83 +51,7 @@ def _fmt(ev) -> str:
     return ", ".join(f"{z.real:.4f}{z.imag:+.4f}j" if abs(z.imag) > 1e-12 else f"{z.real:.4f}" for z in ev)
 
 
-PAPER_X0 = (0.0, 0.0, float(np.pi / 12), 0.0, 0.1, 0.0)
-
-
-def nominal_run(controller, plant, t_final: float) -> dict:
-    """The run from the paper's initial state: status, settling times (docs/metrics.md bands), peak force."""
-    from ..analysis.metrics import DEFAULT_BANDS, run_metrics
-    from ..simulate import simulate
-
-    r = simulate(controller, np.array(PAPER_X0), params=plant, t_final=t_final)
-    m = run_metrics(r, settling_bands={"x0_dot": 0.01, "phi1_dot": 0.01, "phi2_dot": 0.01})
-    keys = [
-        "settling_x0",
-        "settling_phi1",
-        "settling_phi2",
-        "settling_x0_dot",
-        "settling_phi1_dot",
-        "settling_phi2_dot",
-        "peak_u",
-        "peak_x0",
-        "overshoot_phi1",
-        "overshoot_phi2",
-        "chattering",
-    ]
-    out = {
-        "x0": list(PAPER_X0),
-        "t_final": t_final,
-        "status": r.status,
-        "t_fail": r.t_fail,
-        "bands": dict(DEFAULT_BANDS),
-        "final_state": r.x[-1].tolist(),
-    }
-    out.update({k: m[k] for k in keys})
-    return out
-
-
-def analysis_dict(controller, plant, t_final: float | None = None) -> dict:
-    from ..analysis.linear import closed_loop, g2_at, g2_zero_phi1, settling_estimate
-
-    cl = closed_loop(controller, plant)
-    out = {
-        "controller": controller.name,
-        "params": controller.params_dict(),
-        "plant": plant.to_dict(),
-        "gain_du_dx": cl.gain.tolist(),
-        "eigenvalues": [[z.real, z.imag] for z in cl.eigenvalues],
-        "stable": cl.stable,
-        "slowest": [cl.slowest.real, cl.slowest.imag],
-        "settling_estimate_s": settling_estimate(cl.eigenvalues),
-        "sliding_eigenvalues": None if cl.sliding is None else [[z.real, z.imag] for z in cl.sliding],
-        "sliding_stable": None if cl.sliding is None else bool(np.all(cl.sliding.real < 0)),
-        "g2_upright_model": float(g2_at(0.0, 0.0, controller.model)),
-        "g2_sign_change_phi1_at_phi2": {f"{p2:g}": g2_zero_phi1(p2, controller.model) for p2 in (0.0, 0.1, 0.15)},
-    }
-    if t_final:
-        out["nominal_run"] = nominal_run(controller, plant, t_final)
-    if getattr(controller, "name", "") == "dbsmc" and controller.Delta == 0:
-        out["note"] = (
-            "Delta = 0: sign(s_d2) has no linearization; eigenvalues are those of the equivalent "
-            "control without the switching term"
-        )
-    return out
-
-
-def run(args) -> int:
-    from ..controllers import make_controller
-    from .common import atomic_write
-    from .options import plant_from
-
-    if args.json:
-        check_output_path(args.json, "--json", (".json",))
-    plant = plant_from({}, parse_assignments(args.param, "--param"), "--param")
-    model = plant_from({}, parse_assignments(args.model_param, "--model-param"), "--model-param")
-    try:
-        controller = make_controller(args.controller, parse_assignments(args.set, "--set"), model)
-    except ValueError as exc:
-        raise CLIError(f"--set: {exc}") from None
-    a = analysis_dict(controller, plant, None if args.no_run else args.t_final)
+def print_linear(a: dict, controller) -> None:
     ev = np.array([complex(*z) for z in a["eigenvalues"]])
     print(f"controller: {controller.name}  ({controller.description})")
     print(f"du/dx at upright: {np.array2string(np.array(a['gain_du_dx']), precision=4, separator=', ')}")
@@ -144,26 +68,46 @@ def run(args) -> int:
     for p2, root in a["g2_sign_change_phi1_at_phi2"].items():
         where = "never for |phi1| < pi/2" if root is None else f"at phi1 = {root:.4f} rad ({np.degrees(root):.2f} deg)"
         print(f"  g2 changes sign (phi2 = {p2} rad, at rest): {where}")
+
+
+def print_nominal(n: dict) -> None:
+    def st(key):
+        v = n[key]
+        return "not settled" if v is None else f"{v:.2f} s"
+
+    print(
+        f"nominal run from x0=0, phi1=pi/12, phi2=0.1 rad for {n['t_final']:g} s: status={n['status']}"
+        + (f" (t_fail={n['t_fail']:.3f} s)" if n["t_fail"] is not None else "")
+    )
+    print(
+        f"  settling (|y| <= 0.01 m or rad, then stays): x0 {st('settling_x0')}, phi1 {st('settling_phi1')}, "
+        f"phi2 {st('settling_phi2')}; velocities (0.01 m/s or rad/s): x0_dot {st('settling_x0_dot')}, "
+        f"phi1_dot {st('settling_phi1_dot')}, phi2_dot {st('settling_phi2_dot')}"
+    )
+    print(
+        f"  peak |u| {n['peak_u']:.2f} N, peak |x0| {n['peak_x0']:.3f} m, overshoot phi1 {n['overshoot_phi1']:.4f} rad, "
+        f"phi2 {n['overshoot_phi2']:.4f} rad, chattering {n['chattering']:.1f} N/s"
+    )
+
+
+def run(args) -> int:
+    from ..analysis.summary import analyze_controller
+    from ..controllers import make_controller
+    from .common import atomic_write
+    from .options import plant_from
+
+    if args.json:
+        check_output_path(args.json, "--json", (".json",))
+    plant = plant_from({}, parse_assignments(args.param, "--param"), "--param")
+    model = plant_from({}, parse_assignments(args.model_param, "--model-param"), "--model-param")
+    try:
+        controller = make_controller(args.controller, parse_assignments(args.set, "--set"), model)
+    except ValueError as exc:
+        raise CLIError(f"--set: {exc}") from None
+    a = analyze_controller(controller, plant, None if args.no_run else args.t_final)
+    print_linear(a, controller)
     if "nominal_run" in a:
-        n = a["nominal_run"]
-
-        def st(key):
-            v = n[key]
-            return "not settled" if v is None else f"{v:.2f} s"
-
-        print(
-            f"nominal run from x0=0, phi1=pi/12, phi2=0.1 rad for {n['t_final']:g} s: status={n['status']}"
-            + (f" (t_fail={n['t_fail']:.3f} s)" if n["t_fail"] is not None else "")
-        )
-        print(
-            f"  settling (|y| <= 0.01 m or rad, then stays): x0 {st('settling_x0')}, phi1 {st('settling_phi1')}, "
-            f"phi2 {st('settling_phi2')}; velocities (0.01 m/s or rad/s): x0_dot {st('settling_x0_dot')}, "
-            f"phi1_dot {st('settling_phi1_dot')}, phi2_dot {st('settling_phi2_dot')}"
-        )
-        print(
-            f"  peak |u| {n['peak_u']:.2f} N, peak |x0| {n['peak_x0']:.3f} m, overshoot phi1 {n['overshoot_phi1']:.4f} rad, "
-            f"phi2 {n['overshoot_phi2']:.4f} rad, chattering {n['chattering']:.1f} N/s"
-        )
+        print_nominal(a["nominal_run"])
     if "note" in a:
         print(f"note: {a['note']}")
     if args.json:

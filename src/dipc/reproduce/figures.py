@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..plotting import new_figure, save_figure
+from ..tables import STATE_INDEX
 from .studies import Config, Run, find
 
 __all__ = ["FIGURES", "make_figures", "STRIDE"]
@@ -20,7 +21,6 @@ __all__ = ["FIGURES", "make_figures", "STRIDE"]
 STRIDE = 5
 _COLORS = {"dbsmc": "C0", "lqr": "C1", "smc": "C2", "dbsmc-sign": "C3"}
 _NAMES = {"dbsmc": "DB-SMC", "lqr": "LQR", "smc": "SMC", "dbsmc-sign": "DB-SMC, sign() (eq. 25)"}
-_COL = {"x0": 0, "x0_dot": 1, "phi1": 2, "phi1_dot": 3, "phi2": 4, "phi2_dot": 5}
 _YLABEL = {
     "x0": "x0 [m]",
     "x0_dot": "x0_dot [m/s]",
@@ -34,7 +34,7 @@ _YLABEL = {
 
 def _y(run: Run, sig: str) -> np.ndarray:
     r = run.result
-    return r.u if sig == "u" else r.x[:, _COL[sig]]
+    return r.u if sig == "u" else r.x[:, STATE_INDEX[sig]]
 
 
 def _plot(ax, run: Run, sig: str, *, stride: int = STRIDE, label: str | None = None, **kw):

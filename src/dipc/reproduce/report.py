@@ -12,6 +12,17 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from .. import __version__
+from ..analysis.linear import closed_loop, g2_at, g2_zero_phi1, settling_estimate
+from ..disturbances import describe
+from ..params import DIPCParams
+from . import table2 as T
+from .claims import VERDICTS
+from .claims.rules import fmt_ev, fmt_settling
+from .figures import FIGURES
+from .formatting import fmt
+from .studies import CONTROLLER_LABELS, find, make_controller
+
 __all__ = ["Doc", "build_report"]
 
 
@@ -99,19 +110,21 @@ def _inline(text: str) -> str:
 
 def build_report(ctx: dict[str, Any]) -> Doc:
     """The report from the reproduction context (runs, tables, claims; see ``run_reproduction``)."""
-    from .. import __version__
-    from ..analysis.linear import closed_loop, g2_zero_phi1, settling_estimate
-    from ..disturbances import describe
-    from ..params import DIPCParams
-    from . import table2 as T
-    from .claims import VERDICTS
-    from .figures import FIGURES
-    from .formatting import fmt
-    from .studies import CONTROLLER_LABELS, find, make_controller
-
-    cfg, runs, claims = ctx["cfg"], ctx["runs"], ctx["claims"]
-    P = DIPCParams()
     d = Doc()
+    _title(d, ctx)
+    for section in SECTIONS:
+        section(d, ctx)
+    return d
+
+
+def verdict_counts(claims) -> dict[str, int]:
+    """How many claims got each verdict."""
+    return {v: sum(c.verdict == v for c in claims) for v in VERDICTS}
+
+
+def _title(d: Doc, ctx: dict[str, Any]) -> None:
+    """The title and how the report was made."""
+    cfg, runs = ctx["cfg"], ctx["runs"]
     d.h(
         1,
         'dipc: reproduction of "Stability control of a double inverted pendulum using a decoupled backstepping '
@@ -124,7 +137,15 @@ def build_report(ctx: dict[str, Any]) -> Doc:
         "`docs/reproduction.md`; metric definitions: `docs/metrics.md`."
         + ("  **Quick mode**: shortened horizon and reduced case sets, for tests only." if cfg.quick else "")
     )
-    counts = {v: sum(c.verdict == v for c in claims) for v in VERDICTS}
+
+
+def _summary(d: Doc, ctx: dict[str, Any]) -> None:
+    """The summary: what the numbers say, in a few bullets."""
+    cfg = ctx["cfg"]
+    runs = ctx["runs"]
+    claims = ctx["claims"]
+    P = DIPCParams()
+    counts = verdict_counts(claims)
     db = find(runs, "nominal", "dbsmc", "nominal")
     cl = closed_loop(make_controller("dbsmc"), P)
     sl = cl.sliding
@@ -133,9 +154,9 @@ def build_report(ctx: dict[str, Any]) -> Doc:
         f"Claims checked: {len(claims)}; " + ", ".join(f"{counts[v]} {v}" for v in VERDICTS) + " (table below).",
         f"The DB-SMC with the paper's gains reproduces the initial force surge: peak |u| = {db.metrics['peak_u']:.2f} N "
         "(paper: about 25 N).",
-        f"Its linearized closed loop has a slow pair {_ev(cl.slowest)} 1/s (2% settling estimate "
+        f"Its linearized closed loop has a slow pair {fmt_ev(cl.slowest)} 1/s (2% settling estimate "
         f"{settling_estimate(cl.eigenvalues):.1f} s): the cart settles to ±{fmt(0.01)} m at "
-        f"{_sec(db.metrics['settling_x0'], cfg)}, not within a few seconds.",
+        f"{fmt_settling(db.metrics['settling_x0'], cfg.t_sim)}, not within a few seconds.",
         f"The motion on the sliding surface s_d2 = 0 has eigenvalues with real part up to {max(sl.real):.3g} 1/s "
         "(unstable): the loop converges inside the boundary layer, not by sliding.",
     ]
@@ -148,7 +169,7 @@ def build_report(ctx: dict[str, Any]) -> Doc:
     sign = find(runs, "nominal", "dbsmc-sign", "nominal")
     items.append(
         f"Eq. (25) as printed (pure sign): peak |u| {sign.metrics['peak_u']:.1f} N, cart "
-        f"{_sec(sign.metrics['settling_x0'], cfg)}, chattering index {sign.metrics['chattering']:.3g} N/s "
+        f"{fmt_settling(sign.metrics['settling_x0'], cfg.t_sim)}, chattering index {sign.metrics['chattering']:.3g} N/s "
         f"(Delta = 5: {db.metrics['chattering']:.3g} N/s)."
     )
     t2 = {(r["signal"], r["method"]): r for r in ctx["table2_rows"]}
@@ -161,9 +182,17 @@ def build_report(ctx: dict[str, Any]) -> Doc:
     )
     d.ul(items)
 
+
+def _controllers(d: Doc, ctx: dict[str, Any]) -> None:
+    """The controller labels."""
     d.h(2, "Controllers")
     d.table(["label", "controller"], [[k, v] for k, v in CONTROLLER_LABELS.items()])
 
+
+def _nominal(d: Doc, ctx: dict[str, Any]) -> None:
+    """Section 4: the nominal run and Figs. 3-6."""
+    cfg = ctx["cfg"]
+    runs = ctx["runs"]
     d.h(2, "Nominal run (section 4, Figs. 3-6)")
     d.p("Initial state x0 = 0 m, phi1 = pi/12 rad, phi2 = 0.1 rad, at rest; Table 1 plant.")
     rows = []
@@ -173,9 +202,9 @@ def build_report(ctx: dict[str, Any]) -> Doc:
             [
                 c,
                 fmt(m["peak_u"], "%.4g"),
-                _sec(m["settling_x0"], cfg),
-                _sec(m["settling_phi1"], cfg),
-                _sec(m["settling_phi2"], cfg),
+                fmt_settling(m["settling_x0"], cfg.t_sim),
+                fmt_settling(m["settling_phi1"], cfg.t_sim),
+                fmt_settling(m["settling_phi2"], cfg.t_sim),
                 fmt(m["overshoot_x0"], "%.3g"),
                 fmt(m["iae_x0"], "%.4g"),
                 fmt(m["effort"], "%.4g"),
@@ -205,6 +234,11 @@ def build_report(ctx: dict[str, Any]) -> Doc:
     ):
         d.img(name, FIGURES[name][1])
 
+
+def _mass(d: Doc, ctx: dict[str, Any]) -> None:
+    """Section 5.1: mass variations, Figs. 7-9."""
+    cfg = ctx["cfg"]
+    runs = ctx["runs"]
     d.h(2, "Mass variations (section 5.1, Figs. 7-9)")
     mass = [r for r in runs if r.study == "mass" and r.controller == "dbsmc"]
     d.p(
@@ -220,17 +254,21 @@ def build_report(ctx: dict[str, Any]) -> Doc:
         d.p(
             f"DB-SMC: the cart settles between {fast.metrics['settling_x0']:.2f} s ({fast.case}) and "
             f"{slow.metrics['settling_x0']:.2f} s ({slow.case}); the slowest closed-loop eigenvalue moves from "
-            f"{_ev(closed_loop(make_controller('dbsmc'), fast.plant).slowest)} to "
-            f"{_ev(closed_loop(make_controller('dbsmc'), slow.plant).slowest)} 1/s.  "
+            f"{fmt_ev(closed_loop(make_controller('dbsmc'), fast.plant).slowest)} to "
+            f"{fmt_ev(closed_loop(make_controller('dbsmc'), slow.plant).slowest)} 1/s.  "
             f"{sum(r.result.status == 'ok' for r in mass)}/{len(mass)} runs completed."
         )
     for name in ("fig07_mass_cart.png", "fig08_mass_phi1.png", "fig09_mass_phi2.png"):
         d.img(name, FIGURES[name][1])
 
+
+def _ic(d: Doc, ctx: dict[str, Any]) -> None:
+    """Section 5.2: initial conditions, Figs. 10-12."""
+    cfg = ctx["cfg"]
+    runs = ctx["runs"]
+    P = DIPCParams()
     d.h(2, "Initial conditions (section 5.2, Figs. 10-12)")
     ic = [r for r in runs if r.study == "ic" and r.controller == "dbsmc"]
-    from ..analysis.linear import g2_at
-
     d.table(
         ["case", "status", "g2 at start", "peak abs(u) [N]", "settling x0", "settling phi1", "settling phi2"],
         [
@@ -239,9 +277,9 @@ def build_report(ctx: dict[str, Any]) -> Doc:
                 r.result.status + (f" at {r.result.t_fail:.3f} s" if r.result.t_fail is not None else ""),
                 f"{float(g2_at(r.info['phi1'], r.info['phi2'], P)):+.4f}",
                 fmt(r.metrics["peak_u"], "%.4g"),
-                _sec(r.metrics["settling_x0"], cfg),
-                _sec(r.metrics["settling_phi1"], cfg),
-                _sec(r.metrics["settling_phi2"], cfg),
+                fmt_settling(r.metrics["settling_x0"], cfg.t_sim),
+                fmt_settling(r.metrics["settling_phi1"], cfg.t_sim),
+                fmt_settling(r.metrics["settling_phi2"], cfg.t_sim),
             ]
             for r in ic
         ],
@@ -249,6 +287,10 @@ def build_report(ctx: dict[str, Any]) -> Doc:
     for name in ("fig10_ic_cart.png", "fig11_ic_phi1.png", "fig12_ic_phi2.png"):
         d.img(name, FIGURES[name][1])
 
+
+def _disturbance(d: Doc, ctx: dict[str, Any]) -> None:
+    """Section 5.3: the actuator disturbance, Figs. 13-15."""
+    cfg = ctx["cfg"]
     d.h(2, "Actuator disturbance (section 5.3, Figs. 13-15)")
     d.p(
         "The paper does not define the disturbance.  Documented, seeded profiles added to the force (seed "
@@ -263,6 +305,10 @@ def build_report(ctx: dict[str, Any]) -> Doc:
     for name in ("fig13_dist_cart.png", "fig14_dist_phi1.png", "fig15_dist_phi2.png"):
         d.img(name, FIGURES[name][1])
 
+
+def _table2(d: Doc, ctx: dict[str, Any]) -> None:
+    """Section 6: Table 2, the reductions, the sensitivity."""
+    cfg = ctx["cfg"]
     d.h(2, "Table 2 (section 6)")
     d.p(T.MAIN_NOTE.format(h=fmt(cfg.t_table), dt=fmt(cfg.dt)))
     d.table(*T.main_table(ctx["table2_rows"]))
@@ -277,12 +323,21 @@ def build_report(ctx: dict[str, Any]) -> Doc:
     d.p(head)
     d.ul([b[2:] for b in bullets.splitlines() if b.startswith("- ")])
 
+
+def _claims(d: Doc, ctx: dict[str, Any]) -> None:
+    """The claims check table."""
+    claims = ctx["claims"]
+    counts = verdict_counts(claims)
     d.h(2, "Claims check")
     d.p("Verdict rules: `docs/reproduction.md`.  " + ", ".join(f"{counts[v]} {v}" for v in VERDICTS) + ".")
     d.table(
         ["id", "section", "claim", "measured", "verdict", "reason"],
         [[c.id, c.section, c.claim, c.measured, f"**{c.verdict}**", c.reason] for c in claims],
     )
+
+
+def _files(d: Doc, ctx: dict[str, Any]) -> None:
+    """The files of the folder."""
     d.h(2, "Files")
     d.ul(
         [
@@ -296,10 +351,4 @@ def build_report(ctx: dict[str, Any]) -> Doc:
     return d
 
 
-def _ev(z: complex) -> str:
-    z = complex(z)
-    return f"{z.real:.3g}" if abs(z.imag) < 1e-9 else f"{z.real:.3g} ± {abs(z.imag):.3g}j"
-
-
-def _sec(v, cfg) -> str:
-    return f"not settled by {cfg.t_sim:g} s" if v is None else f"{v:.2f} s"
+SECTIONS = (_summary, _controllers, _nominal, _mass, _ic, _disturbance, _table2, _claims, _files)

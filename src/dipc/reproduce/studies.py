@@ -13,13 +13,15 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis.metrics import DEFAULT_BANDS, metric_names, run_metrics
+from ..analysis.metrics import metric_names, run_metrics
+from ..analysis.summary import VELOCITY_BANDS
 from ..controllers import DBSMC, LQR, SMC
 from ..controllers.lqr import DEFAULT_Q, DEFAULT_R
 from ..disturbances import DISTURBANCES, make_disturbance
 from ..disturbances import describe as describe_disturbance
 from ..params import DIPCParams
 from ..simulate import SimResult, simulate
+from ..tables import DEFAULT_BANDS, PAPER_X0
 
 __all__ = [
     "Config",
@@ -38,12 +40,11 @@ __all__ = [
     "metrics_row",
 ]
 
-#: The paper's initial state (section 4): x0 = 0, phi1 = pi/12, phi2 = 0.1 rad, at rest.
-NOMINAL_X0: tuple[float, ...] = (0.0, 0.0, math.pi / 12, 0.0, 0.1, 0.0)
-#: Settling bands of the position signals (docs/metrics.md defaults) ...
+#: The paper's initial state (section 4): :data:`dipc.tables.PAPER_X0`.
+NOMINAL_X0: tuple[float, ...] = PAPER_X0
+#: Settling bands of the position signals (docs/metrics.md defaults); those of the velocities,
+#: used for the paper's velocity claims, are :data:`dipc.analysis.summary.VELOCITY_BANDS`.
 SETTLING_BANDS: dict[str, float] = dict(DEFAULT_BANDS)
-#: ... and of the velocities, used for the paper's velocity claims [m/s, rad/s].
-VELOCITY_BANDS: dict[str, float] = {"x0_dot": 0.01, "phi1_dot": 0.01, "phi2_dot": 0.01}
 
 #: Controller labels of the reproduction and what they are.
 CONTROLLER_LABELS: dict[str, str] = {
@@ -150,7 +151,7 @@ class Run:
 _PI_NAMES = {12: "pi/12", 10: "pi/10", 8: "pi/8"}
 
 
-def _angle_name(v: float) -> str:
+def angle_name(v: float) -> str:
     for k, name in _PI_NAMES.items():
         if abs(v - math.pi / k) < 1e-12:
             return name
@@ -158,7 +159,7 @@ def _angle_name(v: float) -> str:
 
 
 def ic_case(phi1: float, phi2: float) -> str:
-    return f"phi1={_angle_name(phi1)} phi2={phi2:g}"
+    return f"phi1={angle_name(phi1)} phi2={phi2:g}"
 
 
 def mass_case(which: str, factor: float) -> str:

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from ..analysis.metrics import SIGNALS, iae, nmae, nrmse, settling_time, truncate
+from ..tables import STATE_INDEX
 from .formatting import csv_text, fmt, md_table, pct
 from .studies import SETTLING_BANDS, Config, Run, find
 
@@ -15,6 +16,7 @@ __all__ = [
     "PAPER_TABLE2",
     "PAPER_REDUCTIONS",
     "METHODS",
+    "run_for",
     "main_rows",
     "sensitivity_rows",
     "reductions",
@@ -46,7 +48,6 @@ PAPER_REDUCTIONS: dict[tuple[str, str], float] = {
 }
 #: Table 2 method name -> reproduction controller label.
 METHODS: dict[str, str] = {"LQR": "lqr", "DBSMC": "dbsmc"}
-_INDEX = {"x0": 0, "phi1": 2, "phi2": 4}
 
 TABLE2_COLUMNS = [
     "signal",
@@ -65,7 +66,8 @@ TABLE2_COLUMNS = [
 SENSITIVITY_COLUMNS = ["horizon_s", "lqr_weighting", "signal", "metric", "lqr", "dbsmc", "dbsmc_better"]
 
 
-def _run_for(runs: list[Run], method: str, weighting: str = "default") -> Run:
+def run_for(runs: list[Run], method: str, weighting: str = "default") -> Run:
+    """The run behind a Table 2 method (``"LQR"`` with the given weighting, or ``"DBSMC"``)."""
     if method == "LQR":
         return find(runs, "lqr-weights", "lqr", weighting)
     return find(runs, "nominal", "dbsmc", "nominal")
@@ -73,7 +75,7 @@ def _run_for(runs: list[Run], method: str, weighting: str = "default") -> Run:
 
 def _measure(run: Run, signal: str, horizon: float) -> dict[str, Any]:
     r = truncate(run.result, horizon)
-    y = r.x[:, _INDEX[signal]]
+    y = r.x[:, STATE_INDEX[signal]]
     return {
         "status": run.result.status if (run.result.t_fail is None or run.result.t_fail <= horizon) else "ok",
         "nmae": nmae(y),
@@ -90,7 +92,7 @@ def main_rows(runs: list[Run], cfg: Config) -> list[dict[str, Any]]:
     rows = []
     for s in SIGNALS:
         for method in METHODS:
-            m = _measure(_run_for(runs, method), s, cfg.t_table)
+            m = _measure(run_for(runs, method), s, cfg.t_table)
             p = PAPER_TABLE2[(s, method)]
             rows.append(
                 {
@@ -134,10 +136,10 @@ def reductions(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 def sensitivity_rows(runs: list[Run], cfg: Config) -> list[dict[str, Any]]:
     rows = []
-    db = _run_for(runs, "DBSMC")
+    db = run_for(runs, "DBSMC")
     for h in cfg.horizons:
         for w in cfg.weightings:
-            lq = _run_for(runs, "LQR", w)
+            lq = run_for(runs, "LQR", w)
             for s in SIGNALS:
                 a, b = _measure(lq, s, h), _measure(db, s, h)
                 for metric in ("nmae", "nrmse"):
@@ -160,7 +162,7 @@ def normalisation(runs: list[Run], cfg: Config) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for s in SIGNALS:
         for method in METHODS:
-            m = _measure(_run_for(runs, method), s, cfg.t_table)
+            m = _measure(run_for(runs, method), s, cfg.t_table)
             out[(s, method)] = m
     return out
 

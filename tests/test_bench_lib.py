@@ -1,0 +1,42 @@
+"""dipc.bench (the library behind ``dipc bench``) at tiny sizes: structure and consistency, no timing thresholds."""
+
+from __future__ import annotations
+
+import pytest
+
+from dipc.bench import LANES_ONE, METHODS, BenchSettings, run_bench, steps_of
+
+
+def test_steps_of_needs_whole_milliseconds():
+    assert steps_of(0.2) == 200
+    for bad in (0.0015, 1e-4, 0.0):
+        with pytest.raises(ValueError, match="t_final"):
+            steps_of(bad)
+
+
+def test_unknown_skip_is_refused_before_any_work():
+    with pytest.raises(ValueError, match="skip"):
+        run_bench(BenchSettings(skip=frozenset({"nope"})))
+
+
+def test_run_bench_rows_agree_with_the_reference():
+    s = BenchSettings(
+        t_final=0.02, n_batch=4, repeats=1, slow_repeats=1, law_calls=100, skip=frozenset({"python-control"})
+    )
+    log = []
+    rep = run_bench(s, log.append)
+    assert [r.method for r in rep.rows] == [m for m in METHODS if m != "python-control"]
+    assert rep.n_steps == 20 and log
+    rows = rep.json_rows()
+    for r, j in zip(rep.rows, rows):
+        assert j["method"] == r.method and j["median_s_per_trajectory"] == r.seconds > 0
+        assert j["ns_per_step"] == pytest.approx(r.seconds / 20 * 1e9)
+    # every ZOH path integrates the same loop: the numpy path to round-off, solve_ivp to its tolerance
+    dev = {r.method: r.deviation for r in rep.rows}
+    assert dev["numpy"] < 1e-12 and dev["compiled"] == 0.0 and dev["compiled-batch"] < 1e-12
+    assert dev["solve_ivp"] < 1e-6
+    assert {r.method for r in rep.extra} == {"solve_ivp, continuous u", LANES_ONE}
+    assert rep.lanes_speedup() == pytest.approx(rep.row(LANES_ONE).seconds / rep.row("compiled-batch").seconds)
+    assert [m for m, _ in rep.speedups("compiled")] == ["solve_ivp", "numpy", "compiled-batch"]
+    assert [c.controller for c in rep.laws] == ["dbsmc", "lqr", "smc", "none"]
+    assert all(c.compiled_s > 0 and c.python_s > 0 for c in rep.laws)
