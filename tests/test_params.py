@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 
 from dipc import DIPCParams
-from dipc.params import FIELD_NAMES, PARAM_UNITS
+from dipc.params import FIELD_NAMES, FRICTION_FIELDS, P_RIGID, PARAM_UNITS
+
+RIGID_FIELDS = tuple(n for n in FIELD_NAMES if n not in FRICTION_FIELDS)
 
 TABLE1 = {"m_c": 0.8, "m_p1": 0.5, "m_p2": 0.3, "L1": 0.3, "L2": 0.2, "J1": 0.006, "J2": 0.006, "g": 9.8}
 
@@ -23,9 +25,24 @@ def test_defaults_are_table1():
 
 
 def test_field_names_and_units():
-    assert FIELD_NAMES == ("m_c", "m_p1", "m_p2", "L1", "L2", "r1", "r2", "J1", "J2", "g")
+    assert FIELD_NAMES == ("m_c", "m_p1", "m_p2", "L1", "L2", "r1", "r2", "J1", "J2", "g", *FRICTION_FIELDS)
+    assert FRICTION_FIELDS == ("b0", "b1", "b2", "cf0", "cf1", "cf2")
     assert set(PARAM_UNITS) == set(FIELD_NAMES)
-    assert DIPCParams().as_array().tolist() == [getattr(DIPCParams(), n) for n in FIELD_NAMES]
+    p = DIPCParams(b0=0.1, b1=0.2, b2=0.3, cf0=0.4, cf1=0.5, cf2=0.6)
+    assert p.as_array().tolist() + list(p.friction()) == [getattr(p, n) for n in FIELD_NAMES]
+    assert p.as_array().size == P_RIGID == 10
+
+
+def test_friction_defaults_zero_and_validated():
+    p = DIPCParams()
+    assert all(getattr(p, n) == 0.0 for n in FRICTION_FIELDS) and not p.has_friction
+    for name in FRICTION_FIELDS:
+        q = DIPCParams(**{name: 0.5})
+        assert q.has_friction and getattr(q, name) == 0.5
+        assert q.without_friction() == p
+        for bad in (-1e-9, math.nan, math.inf):
+            with pytest.raises(ValueError, match=rf"DIPCParams\.{name}\b"):
+                DIPCParams(**{name: bad})
 
 
 def test_explicit_r_overrides_half_length():
@@ -35,7 +52,7 @@ def test_explicit_r_overrides_half_length():
     assert p.r1 == 0.3  # default follows L1 at construction
 
 
-@pytest.mark.parametrize("field", FIELD_NAMES)
+@pytest.mark.parametrize("field", RIGID_FIELDS)
 @pytest.mark.parametrize("bad", [0.0, -1.0, math.nan, math.inf, -math.inf])
 def test_bad_value_names_field(field, bad):
     with pytest.raises(ValueError, match=rf"\b{field}\b"):
@@ -87,7 +104,7 @@ def test_rho_follows_fields():
     )
 
 
-@pytest.mark.parametrize("p", [DIPCParams(), DIPCParams(m_c=1.234567890123, r1=0.1, J2=1e-5, g=1.62)])
+@pytest.mark.parametrize("p", [DIPCParams(), DIPCParams(m_c=1.234567890123, r1=0.1, J2=1e-5, g=1.62, b2=1e-3, cf0=0.7)])
 def test_toml_round_trip(tmp_path, p):
     path = tmp_path / "plant.toml"
     text = p.to_toml(path)

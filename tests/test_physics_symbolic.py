@@ -9,6 +9,11 @@ of dipc.kernels) and energy, over random states, inputs and random parameter set
 
 Any wrong sign, a sin/cos swap (such as the paper's ``sin(phi2)`` in its first scalar equation),
 a wrong rho or a J about the wrong point makes these comparisons fail.
+
+Friction is derived the same way: the viscous part as ``-dR/dq_dot`` of the Rayleigh function of
+the *relative* joint rates, the Coulomb part from the virtual work of each joint torque across its
+joint (``docs/model.md``, section 6), and compared with ``dipc.model.friction_vector`` and with
+the accelerations of a plant with friction.
 """
 
 from __future__ import annotations
@@ -78,12 +83,35 @@ def lagrange():
 
     pars = (m_c, m_p1, m_p2, L1, L2, r1, r2, J1, J2, g)
     args = (X, XD, P1, P1D, P2, P2D) + pars
+    Qf = _friction_symbolic(XD, P1D, P2D)
     return {
         "D": sp.lambdify(args, D, "numpy"),
         "h": sp.lambdify(args, h, "numpy"),
         "E": sp.lambdify(args, E, "numpy"),
+        "Q": sp.lambdify((XD, P1D, P2D, *FRICTION_SYMBOLS), Qf, "numpy"),
         "D_expr": D,
     }
+
+
+FRICTION_ORDER = ("b0", "b1", "b2", "cf0", "cf1", "cf2")
+FRICTION_SYMBOLS = sp.symbols(" ".join(FRICTION_ORDER), nonnegative=True)
+#: Regularisation velocities (the documented constants of docs/model.md, section 6).
+V_S0, V_S = 0.01, 0.02
+
+
+def _friction_symbolic(XD, P1D, P2D):
+    """Generalized friction forces: Rayleigh ``-dR/dq_dot`` (viscous) plus the virtual work of the
+    regularised Coulomb torque of each joint across its *relative* rate (x0_dot; phi1_dot, the cart
+    does not rotate; phi2_dot - phi1_dot)."""
+    b0, b1, b2, cf0, cf1, cf2 = FRICTION_SYMBOLS
+    qd = (XD, P1D, P2D)
+    rel = (XD, P1D, P2D - P1D)  # the joints' relative rates
+    R = sp.Rational(1, 2) * (b0 * rel[0] ** 2 + b1 * rel[1] ** 2 + b2 * rel[2] ** 2)
+    coulomb = [cf * w / sp.sqrt(w**2 + vs**2) for cf, w, vs in zip((cf0, cf1, cf2), rel, (V_S0, V_S, V_S))]
+    # virtual work of the Coulomb torques: sum_j -coulomb_j * d(rel_j)/d(qd_i) * delta q_i
+    return sp.Matrix(
+        [-sp.diff(R, qd[i]) - sum(coulomb[j] * sp.diff(rel[j], qd[i]) for j in range(3)) for i in range(3)]
+    )
 
 
 def _points(rng, make_params, make_state):
@@ -183,3 +211,26 @@ def test_table1_point(lagrange, params):
     x = np.array([0.1, -0.4, 0.3, 1.2, -0.2, -0.7])
     _, _, qdd, _, _ = _reference_qdd(lagrange, x, 3.0, params)
     _close(dipc.dynamics(x, 3.0, params)[[1, 3, 5]], qdd, "Table 1 point")
+
+
+def _random_friction(rng):
+    return dict(zip(FRICTION_ORDER, rng.uniform(0.0, 1.0, 6) * np.array([2.0, 0.05, 0.05, 5.0, 0.05, 0.05])))
+
+
+def test_friction_forces(lagrange, rng, make_params, make_state):
+    """dipc's Q_f and the accelerations with friction equal the symbolic derivation."""
+    from dipc.params import COULOMB_V0, COULOMB_W
+
+    assert (COULOMB_V0, COULOMB_W) == (V_S0, V_S)
+    for p, x, u in _points(rng, make_params, make_state):
+        fr = _random_friction(rng)
+        if rng.uniform() < 0.3:  # near rest, where the regularisation matters
+            x[[1, 3, 5]] *= 1e-2
+        pf = p.replace(**fr)
+        Q = np.array(lagrange["Q"](x[1], x[3], x[5], *fr.values()), dtype=float).reshape(3)
+        _close(dipc.model.friction_vector(x, pf), Q, "friction_vector")
+        D, h, _, _, _ = _reference_qdd(lagrange, x, u, p)
+        qdd = np.linalg.solve(D, np.array([u, 0.0, 0.0]) - h + Q)
+        _close(dipc.accelerations(x, u, pf), qdd, "accelerations with friction")
+        f_ref = np.linalg.solve(D, -h + Q)
+        _close(dipc.affine_terms(x, pf)[0], f_ref, "affine_terms f with friction")

@@ -26,11 +26,13 @@ from .model import (
     mass_matrix,
 )
 from .params import DIPCParams
+from .realism import Realism
 from .simulate import SimResult, simulate, simulate_reference
 
 __all__ = [
     "__version__",
     "DIPCParams",
+    "Realism",
     "dynamics",
     "simulate",
     "simulate_reference",

@@ -5,8 +5,9 @@ generalised coordinates ``q = (x0, phi1, phi2)``.  Angles are absolute, measured
 upward vertical, positive when the pendulum leans towards +x (the direction of positive cart
 motion and of positive force ``u``).  See ``docs/model.md`` for the convention table.
 
-Every entry of D, C and G comes from :mod:`dipc.kernels`, the single definition shared with the
-compiled engine; this module assembles the matrices and solves with :func:`numpy.linalg.solve`.
+Every entry of D, C and G comes from :mod:`dipc.kernels` and the friction from
+:mod:`dipc.friction`, the single definitions shared with the compiled engine; this module
+assembles the matrices and solves with :func:`numpy.linalg.solve`.
 """
 
 from __future__ import annotations
@@ -14,8 +15,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from . import kernels
-from .params import DIPCParams
+from . import friction, kernels
+from .params import COULOMB_V0, COULOMB_W, DIPCParams
 
 __all__ = [
     "STATE_NAMES",
@@ -25,11 +26,14 @@ __all__ = [
     "coriolis_matrix",
     "gravity_vector",
     "input_matrix",
+    "friction_vector",
+    "friction_slope",
     "accelerations",
     "affine_terms",
     "dynamics",
     "energy",
     "power_input",
+    "dissipated_power",
     "linearize",
     "controllability_matrix",
     "as_state",
@@ -77,31 +81,54 @@ def input_matrix() -> FloatArray:
     return np.array([1.0, 0.0, 0.0])
 
 
+def friction_vector(x, params: DIPCParams) -> FloatArray:
+    """Generalized friction forces ``Q_f = (Q0, Q1, Q2)`` at the state ``x``, shape (3,) [N, N m, N m].
+
+    ``Q_f = (-F0, T2 - T1, -T2)`` with ``F0`` the cart's friction, ``T1`` joint 1's on ``phi1_dot``
+    and ``T2`` joint 2's on ``phi2_dot - phi1_dot`` (:func:`dipc.friction.friction_forces`,
+    ``docs/model.md`` section 6).  Zero for the paper's frictionless plant.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    return np.array(friction.friction_forces(x[1], x[3], x[5], params.friction()))
+
+
+def friction_slope(params: DIPCParams) -> FloatArray:
+    """``B_f = -dQ_f/dq_dot`` at rest, shape (3, 3): the viscous coefficients plus the slopes
+    ``cf / v_s`` of the regularised Coulomb friction, ``[[b0', 0, 0], [0, b1' + b2', -b2'], [0, -b2', b2']]``."""
+    c0 = params.b0 + params.cf0 / COULOMB_V0
+    c1 = params.b1 + params.cf1 / COULOMB_W
+    c2 = params.b2 + params.cf2 / COULOMB_W
+    return np.array([[c0, 0.0, 0.0], [0.0, c1 + c2, -c2], [0.0, -c2, c2]])
+
+
+def _bias(x, params: DIPCParams) -> FloatArray:
+    """``-C q_dot - G + Q_f``: everything on the right of ``D q_ddot = ... + H u`` but the force."""
+    qd = x[[1, 3, 5]]
+    C = coriolis_matrix(x[2], x[3], x[4], x[5], params)
+    G = gravity_vector(x[2], x[4], params)
+    return -C @ qd - G + friction_vector(x, params)
+
+
 def accelerations(x, u: float, params: DIPCParams) -> FloatArray:
     """``q_ddot = (x0_ddot, phi1_ddot, phi2_ddot)`` from eq. (8), by a linear solve.
 
-    Solves ``D q_ddot = H u - C q_dot - G``; no inverse is formed.
+    Solves ``D q_ddot = H u - C q_dot - G + Q_f`` (``Q_f``: :func:`friction_vector`, zero without
+    friction); no inverse is formed.
     """
     x = np.asarray(x, dtype=np.float64)
-    qd = x[[1, 3, 5]]
     D = mass_matrix(x[2], x[4], params)
-    C = coriolis_matrix(x[2], x[3], x[4], x[5], params)
-    G = gravity_vector(x[2], x[4], params)
-    return np.linalg.solve(D, input_matrix() * u - C @ qd - G)
+    return np.linalg.solve(D, input_matrix() * u + _bias(x, params))
 
 
 def affine_terms(x, params: DIPCParams) -> tuple[FloatArray, FloatArray]:
     """``(f, g)`` of eq. (9), each shape (3,): ``q_ddot = f(x) + g(x) u``.
 
-    ``f = D^{-1}(-C q_dot - G)`` and ``g = D^{-1} H``, from one solve with two right-hand sides.
-    ``g[2]`` is the paper's ``g2(x)`` [rad/s^2 per N], which the DB-SMC divides by.
+    ``f = D^{-1}(-C q_dot - G + Q_f)`` and ``g = D^{-1} H``, from one solve with two right-hand
+    sides.  ``g[2]`` is the paper's ``g2(x)`` [rad/s^2 per N], which the DB-SMC divides by.
     """
     x = np.asarray(x, dtype=np.float64)
-    qd = x[[1, 3, 5]]
     D = mass_matrix(x[2], x[4], params)
-    C = coriolis_matrix(x[2], x[3], x[4], x[5], params)
-    G = gravity_vector(x[2], x[4], params)
-    rhs = np.column_stack([-C @ qd - G, input_matrix()])
+    rhs = np.column_stack([_bias(x, params), input_matrix()])
     sol = np.linalg.solve(D, rhs)
     return sol[:, 0], sol[:, 1]
 
@@ -144,15 +171,26 @@ def energy(x, params: DIPCParams) -> float:
 
 
 def power_input(x, u: float) -> float:
-    """Power delivered by the cart force, ``u * x0_dot`` [W]; equals ``dE/dt`` (no friction)."""
+    """Power delivered by the cart force, ``u * x0_dot`` [W].
+
+    ``dE/dt = power_input(x, u) - dissipated_power(x, params)`` (``docs/model.md``, section 7).
+    """
     return float(u * np.asarray(x, dtype=np.float64)[1])
+
+
+def dissipated_power(x, params: DIPCParams) -> float:
+    """Power taken out by friction, ``-Q_f . q_dot >= 0`` [W] (:func:`dipc.friction.dissipated_power`)."""
+    x = np.asarray(x, dtype=np.float64)
+    return float(friction.dissipated_power(x[1], x[3], x[5], params.friction()))
 
 
 def linearize(params: DIPCParams) -> tuple[FloatArray, FloatArray]:
     """Analytic linearization ``x_dot = A x + B u`` about the upright equilibrium.
 
-    At upright ``C = 0`` to first order and ``dG/dphi = -g diag(0, rho2, rho3)``, so
-    ``q_ddot = D0^{-1}(g diag(0, rho2, rho3) q + H u)`` with ``D0 = D(0, 0)``.
+    At upright ``C = 0`` to first order, ``dG/dphi = -g diag(0, rho2, rho3)`` and the friction's
+    derivative is ``dQ_f/dq_dot = -B_f`` (:func:`friction_slope`: the viscous coefficients and the
+    Coulomb slopes ``cf / v_s``), so ``q_ddot = D0^{-1}(g diag(0, rho2, rho3) q - B_f q_dot + H u)``
+    with ``D0 = D(0, 0)``: friction enters the velocity columns of ``A``.
 
     Returns
     -------
@@ -163,14 +201,16 @@ def linearize(params: DIPCParams) -> tuple[FloatArray, FloatArray]:
     _, rho2, rho3, _, _, _ = params.rho
     D0 = mass_matrix(0.0, 0.0, params)
     Kq = params.g * np.diag([0.0, rho2, rho3])
-    M = np.linalg.solve(D0, np.column_stack([Kq, input_matrix()]))
-    Aq, Bq = M[:, :3], M[:, 3]
+    M = np.linalg.solve(D0, np.column_stack([Kq, -friction_slope(params), input_matrix()]))
+    Aq, Av, Bq = M[:, :3], M[:, 3:6], M[:, 6]
     A = np.zeros((6, 6))
     B = np.zeros((6, 1))
     for i in range(3):
         A[2 * i, 2 * i + 1] = 1.0
         for j in range(3):
             A[2 * i + 1, 2 * j] = Aq[i, j]
+            if params.has_friction:  # (without, A stays bit for bit what it was: no -0.0 entries)
+                A[2 * i + 1, 2 * j + 1] = Av[i, j]
         B[2 * i + 1, 0] = Bq[i]
     return A, B
 

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["DIPCParams", "PARAM_UNITS"]
+__all__ = ["DIPCParams", "PARAM_UNITS", "FRICTION_FIELDS", "COULOMB_V0", "COULOMB_W"]
 
 #: Unit of every field of :class:`DIPCParams`.
 PARAM_UNITS: dict[str, str] = {
@@ -32,6 +32,12 @@ PARAM_UNITS: dict[str, str] = {
     "J1": "kg m^2",
     "J2": "kg m^2",
     "g": "m/s^2",
+    "b0": "N s/m",
+    "b1": "N m s/rad",
+    "b2": "N m s/rad",
+    "cf0": "N",
+    "cf1": "N m",
+    "cf2": "N m",
 }
 
 _DESCRIPTIONS: dict[str, str] = {
@@ -45,7 +51,23 @@ _DESCRIPTIONS: dict[str, str] = {
     "J1": "moment of inertia of pendulum 1 about its centre of mass",
     "J2": "moment of inertia of pendulum 2 about its centre of mass",
     "g": "gravitational acceleration",
+    "b0": "viscous friction of the cart on its track (default 0: none)",
+    "b1": "viscous friction of joint 1, cart to link 1, on phi1_dot (default 0)",
+    "b2": "viscous friction of joint 2, link 1 to link 2, on phi2_dot - phi1_dot (default 0)",
+    "cf0": "Coulomb friction of the cart, regularised cf0 v/sqrt(v^2 + COULOMB_V0^2) (default 0)",
+    "cf1": "Coulomb friction torque of joint 1, regularised with COULOMB_W (default 0)",
+    "cf2": "Coulomb friction torque of joint 2, on phi2_dot - phi1_dot, regularised with COULOMB_W (default 0)",
 }
+
+#: The friction fields (``>= 0``, default 0); every other field must be positive.
+FRICTION_FIELDS: tuple[str, ...] = ("b0", "b1", "b2", "cf0", "cf1", "cf2")
+
+#: Regularisation velocities of the Coulomb friction (``docs/model.md``, section 6): the cart's
+#: ``cf0 v / sqrt(v^2 + COULOMB_V0^2)`` [m/s] and the joints' ``cf v / sqrt(v^2 + COULOMB_W^2)``
+#: [rad/s].  Chosen so that RK4 at ``dt = 1e-3`` s integrates the friction stably over the range
+#: documented there (its stiffness ``h |lambda|`` stays <= 1 for Table 1).
+COULOMB_V0 = 0.01
+COULOMB_W = 0.02
 
 
 def check_finite(name: str, value: float) -> float:
@@ -84,11 +106,21 @@ class DIPCParams:
         Moments of inertia about each pendulum's centre of mass [kg m^2].  Table 1: 0.006.
     g : float
         Gravitational acceleration [m/s^2].  Table 1: 9.8.
+    b0, b1, b2 : float
+        Viscous friction (default 0, the paper's frictionless plant): ``b0`` of the cart on the
+        track [N s/m], ``b1`` in joint 1 (cart to link 1, acting on ``phi1_dot``) and ``b2`` in
+        joint 2 (link 1 to link 2, acting on the relative rate ``phi2_dot - phi1_dot``)
+        [N m s/rad].
+    cf0, cf1, cf2 : float
+        Coulomb friction (default 0): force of the cart [N], torques of joints 1 and 2 [N m], on
+        the same rates, regularised as ``cf v / sqrt(v^2 + v_s^2)`` with :data:`COULOMB_V0`,
+        :data:`COULOMB_W`.  The generalized forces are derived in ``docs/model.md``.
 
     Raises
     ------
     ValueError
-        If any field is non-finite or non-positive, or ``r_i > L_i``; the message names the field.
+        If any field is non-finite, a friction field negative or another field non-positive, or
+        ``r_i > L_i``; the message names the field.
 
     Examples
     --------
@@ -111,13 +143,20 @@ class DIPCParams:
     J1: float = 0.006
     J2: float = 0.006
     g: float = 9.8
+    b0: float = 0.0
+    b1: float = 0.0
+    b2: float = 0.0
+    cf0: float = 0.0
+    cf1: float = 0.0
+    cf2: float = 0.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
             if value is None and f.name in ("r1", "r2"):
                 continue
-            object.__setattr__(self, f.name, check_positive(f"DIPCParams.{f.name}", value))
+            allow_zero = f.name in FRICTION_FIELDS
+            object.__setattr__(self, f.name, check_positive(f"DIPCParams.{f.name}", value, allow_zero=allow_zero))
         if self.r1 is None:
             object.__setattr__(self, "r1", self.L1 / 2.0)
         if self.r2 is None:
@@ -128,6 +167,15 @@ class DIPCParams:
             raise ValueError(f"DIPCParams.r2 must not exceed L2 = {self.L2}, got {self.r2}")
 
     # ---- derived constants of eq. (7); properties so that they never go stale ----
+    @property
+    def has_friction(self) -> bool:
+        """True when any friction coefficient is non-zero."""
+        return any(getattr(self, name) != 0.0 for name in FRICTION_FIELDS)
+
+    def without_friction(self) -> DIPCParams:
+        """The same plant with every friction coefficient 0 (a friction-free design model)."""
+        return dataclasses.replace(self, **dict.fromkeys(FRICTION_FIELDS, 0.0))
+
     @property
     def rho(self) -> tuple[float, float, float, float, float, float]:
         """The constants rho_1 .. rho_6 of eq. (7)."""
@@ -143,9 +191,14 @@ class DIPCParams:
     def as_array(self) -> np.ndarray:
         """The packed float64 vector used by the compiled kernels.
 
-        Order: ``(m_c, m_p1, m_p2, L1, L2, r1, r2, J1, J2, g)``.
+        Order: ``(m_c, m_p1, m_p2, L1, L2, r1, r2, J1, J2, g)`` (the rigid body, :data:`P_RIGID`
+        entries; the indices ``P_*`` of this module name them).  The friction is :meth:`friction`.
         """
-        return np.array([getattr(self, name) for name in FIELD_NAMES], dtype=np.float64)
+        return np.array([getattr(self, name) for name in FIELD_NAMES[:P_RIGID]], dtype=np.float64)
+
+    def friction(self) -> tuple[float, float, float, float, float, float]:
+        """The friction coefficients ``(b0, b1, b2, cf0, cf1, cf2)`` (:func:`dipc.friction.friction_forces`)."""
+        return (self.b0, self.b1, self.b2, self.cf0, self.cf1, self.cf2)
 
     def to_dict(self) -> dict[str, float]:
         """Plain dict of all fields (``r1``, ``r2`` resolved)."""
@@ -200,3 +253,7 @@ FIELD_NAMES: tuple[str, ...] = tuple(f.name for f in fields(DIPCParams))
 
 # Indices of the packed parameter vector (see DIPCParams.as_array).
 P_MC, P_M1, P_M2, P_L1, P_L2, P_R1, P_R2, P_J1, P_J2, P_G = range(10)
+#: Length of the packed rigid-body vector (:meth:`DIPCParams.as_array`).
+P_RIGID = 10
+if FIELD_NAMES[P_RIGID:] != FRICTION_FIELDS:  # pragma: no cover - layout guard
+    raise RuntimeError("dipc.params: the friction fields must follow the rigid-body fields")

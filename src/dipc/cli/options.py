@@ -50,8 +50,8 @@ def add_run_options(p) -> None:
         action="append",
         metavar="NAME=VALUE",
         default=[],
-        help="plant parameter (repeatable), a field of DIPCParams, e.g. m_c=1.0; "
-        "the controller is designed on the same values unless --model-param says otherwise",
+        help="plant parameter (repeatable), a field of DIPCParams, e.g. m_c=1.0 or b0=0.5 (friction); "
+        "the controller is designed on the same values (friction-free) unless --model-param says otherwise",
     )
     p.add_argument(
         "--model-param",
@@ -125,7 +125,8 @@ def build_run(args) -> dict[str, Any]:
 
     cfg = load_config(args.config) if args.config else {}
     plant = plant_from(cfg.get("plant", {}), parse_assignments(args.param, "--param"), "--param")
-    model_base = {**plant.to_dict(), **cfg.get("model", {})}
+    # the design model is the plant without its friction unless [model] / --model-param say otherwise
+    model_base = {**plant.without_friction().to_dict(), **cfg.get("model", {})}
     model = plant_from(model_base, parse_assignments(args.model_param, "--model-param"), "--model-param")
     ctrl_cfg = dict(cfg.get("controller", {}))
     name = args.controller or ctrl_cfg.pop("name", "none")
