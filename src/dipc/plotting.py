@@ -1,4 +1,4 @@
-"""Plotting (the only matplotlib import of the library): results in, figures out, no numerics."""
+"""Plotting (with dipc.animation, the only matplotlib imports of the library): results in, figures out, no numerics."""
 
 from __future__ import annotations
 

@@ -7,6 +7,7 @@ import sys
 
 import numpy as np
 
+from .animate import add_animation_options, check_animation_output, write_animation
 from .common import check_output_path
 from .options import add_run_options, build_run
 
@@ -24,6 +25,10 @@ def register(sub) -> None:
         "--output", "--out", dest="output", metavar="FILE", default=None, help="write the run to FILE (.json or .csv)"
     )
     p.add_argument("--plot", metavar="FILE.png", default=None, help="also save a plot of the run")
+    p.add_argument(
+        "--animate", metavar="FILE", default=None, help="also draw the run as FILE.gif or FILE.mp4 (see dipc animate)"
+    )
+    add_animation_options(p)
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
     p.set_defaults(handler=run)
 
@@ -37,6 +42,8 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         check_output_path(args.plot, "--plot", (".png", ".pdf", ".svg"))
     spec = build_run(args)
+    if args.animate:
+        check_animation_output(args.animate, "--animate", args.fps, args.speed, spec["t_final"])
     controller = spec.pop("controller")
     x0 = spec.pop("x0")
     result = simulate(controller, x0, **spec)
@@ -46,6 +53,8 @@ def run(args: argparse.Namespace) -> int:
         from ..plotting import plot_run, save_figure
 
         save_figure(plot_run([result]), args.plot)
+    if args.animate:
+        write_animation([result], args.animate, args, "--animate")
     if not args.quiet:
         x = result.x[-1]
         print(
