@@ -97,6 +97,8 @@ def make_scenarios(
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"--scenario-seed must be a non-negative integer, got {seed!r}")
     plant = DIPCParams() if plant is None else plant
+    if any(plant.friction()):
+        raise ValueError("--param: the batch engine does not simulate friction yet; tune with b0..cf2 = 0")
     rng = np.random.default_rng(int(seed))
     x0s, plants, dists, groups, labels = [], [], [], [], []
     k = 0
