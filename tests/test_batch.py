@@ -286,9 +286,9 @@ args = (0, 16, 16, 2, np.array([kinds]), cps[None, :], x0[None, :], dipc.DIPCPar
         np.empty((1, 0)), np.empty((1, 0)), np.zeros(1, np.uint64), np.full(1, -1.0), np.full(1, -1.0),
         np.full(3, 0.01), np.empty((16, engine.NSUMMARY)))
 if len(sys.argv) > 1:
-    engine.INLINE_THRESHOLD = int(sys.argv[1])
-sig = engine.compile_inlined(engine._lanes_queue, args)
-asm = engine._lanes_queue.inspect_asm(sig)
+    engine.cache.INLINE_THRESHOLD = int(sys.argv[1])
+sig = engine.compile_inlined(engine.lanes_queue, args)
+asm = engine.lanes_queue.inspect_asm(sig)
 print(len(re.findall(r"\\bv?mulpd\\b", asm)), len(re.findall(r"\\bv?mulsd\\b", asm)))
 """
 

@@ -139,13 +139,69 @@ def test_cache_dir_keyed_by_sources():
         assert path is not None and str(path).startswith(info["dir"]), name
 
 
-def test_source_key_changes_with_kernels(tmp_path):
-    src = Path(engine.__file__).parent
-    for f in engine.CACHED_SOURCES:
-        shutil.copy2(src / f, tmp_path / f)
-    k0 = engine.source_key(tmp_path)
-    (tmp_path / "kernels.py").write_text((tmp_path / "kernels.py").read_text() + "\n# edited\n")
-    assert engine.source_key(tmp_path) != k0
+def _copy_package(dest: Path) -> Path:
+    pkg = dest / "dipc"
+    shutil.copytree(Path(dipc.__file__).parent, pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    return pkg
+
+
+def test_cached_sources_are_the_kernels_engine_tables_and_params():
+    names = set(engine.CACHED_SOURCES)
+    pkg = Path(dipc.__file__).parent
+    for sub in ("kernels", "engine"):
+        assert {f"{sub}/{p.name}" for p in (pkg / sub).glob("*.py")} <= names
+    assert {"tables.py", "params.py"} <= names
+
+
+@pytest.mark.parametrize("name", engine.CACHED_SOURCES)
+def test_source_key_changes_with_each_cached_source(tmp_path, name):
+    pkg = _copy_package(tmp_path)
+    k0 = engine.source_key(pkg)
+    assert k0 == engine.SOURCE_KEY  # the copy is the installed package
+    f = pkg / name
+    f.write_text(f.read_text() + "\n# edited\n")
+    assert engine.source_key(pkg) != k0
+
+
+def test_source_key_changes_with_a_new_module(tmp_path):
+    pkg = _copy_package(tmp_path)
+    k0 = engine.source_key(pkg)
+    (pkg / "kernels" / "friction.py").write_text("X = 1\n")
+    assert engine.source_key(pkg) != k0
+
+
+def _dipc_imports(path: Path, pkg: Path) -> set[str]:
+    """dipc modules imported by the file ``path`` (as paths relative to ``pkg``, without .py)."""
+    import ast
+
+    rel = path.relative_to(pkg).with_suffix("")
+    base = list(rel.parts[:-1])
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.level > 0:
+            parts = base[: len(base) - (node.level - 1)] + (node.module.split(".") if node.module else [])
+            targets = [parts] if node.module else [parts + [a.name] for a in node.names]
+            for tp in targets:
+                out.add("/".join(tp))
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            mod = node.module if isinstance(node, ast.ImportFrom) else None
+            names = [mod] if mod else [a.name for a in node.names]
+            for m in names:
+                if m == "dipc" or m.startswith("dipc."):
+                    out.add("/".join(m.split(".")[1:]))
+    return out
+
+
+def test_every_import_of_a_cached_source_is_cached_or_python_only():
+    """What the compiled code is built from is what the cache key covers: a cached source imports
+    only other cached sources (or the declared Python-only glue)."""
+    pkg = Path(dipc.__file__).parent
+    cached = {n[:-3] for n in engine.CACHED_SOURCES}
+    cached |= {n[: -len("/__init__")] for n in cached if n.endswith("/__init__")}
+    allowed = {m.replace(".", "/") for m in engine.cache.PYTHON_ONLY_IMPORTS}
+    for name in engine.CACHED_SOURCES:
+        for mod in _dipc_imports(pkg / name, pkg):
+            assert mod in cached or mod in allowed, f"{name} imports dipc.{mod.replace('/', '.')}, not in the cache key"
 
 
 _PROBE = """
@@ -162,9 +218,9 @@ print(repr(float(np.max(np.abs(a - b)))), engine.SOURCE_KEY)
 
 @pytest.mark.slow
 def test_edit_of_kernels_invalidates_compiled_cache(tmp_path):
-    """A changed kernels.py (engine.py untouched) must not reuse the cached machine code."""
+    """A changed kernel (the engine untouched) must not reuse the cached machine code."""
     pkg = tmp_path / "src" / "dipc"
-    shutil.copytree(Path(engine.__file__).parent, pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(Path(dipc.__file__).parent, pkg, ignore=shutil.ignore_patterns("__pycache__"))
     env = {**os.environ, "PYTHONPATH": str(tmp_path / "src"), "DIPC_CACHE_DIR": str(tmp_path / "cache")}
     env.pop("NUMBA_CACHE_DIR", None)
 
@@ -177,7 +233,7 @@ def test_edit_of_kernels_invalidates_compiled_cache(tmp_path):
 
     err0, key0 = probe()
     assert err0 == 0.0
-    kfile = pkg / "kernels.py"
+    kfile = pkg / "kernels" / "physics.py"
     text = kfile.read_text()
     line = "return x[1], a0, x[3], a1, x[5], a2"
     assert line in text

@@ -506,7 +506,7 @@ def simulate_batch(
     code = summ[:, 0].astype(np.int8)
     k_last = summ[:, 1].astype(np.int64)
     t_fail = np.where(code == 0, np.nan, k_last * dt)
-    metrics = {name: summ[:, engine._M0 + i].copy() for i, name in enumerate(engine.metric_names())}
+    metrics = {name: summ[:, engine.METRIC0 + i].copy() for i, name in enumerate(engine.metric_names())}
     settings = {
         "t_final": float(n * dt),
         "dt": float(dt),

@@ -1,0 +1,191 @@
+"""The compile cache of the engine, keyed by every source file the compiled code is built from.
+
+Compile cache
+-------------
+Every function is ``numba.njit(cache=True)``.  numba validates a cache entry only against the
+file that *defines* the function, but these functions inline :mod:`dipc.kernels` and the other
+engine modules and read constants of :mod:`dipc.tables` and :mod:`dipc.params`, so an edit to one
+of those alone would silently reuse stale machine code.  The cache therefore lives in a directory
+keyed by a SHA-256 of every such source file (:data:`CACHED_SOURCES`: each ``.py`` file of the
+``kernels`` and ``engine`` packages, ``tables.py`` and ``params.py``) and the numba version
+(:data:`SOURCE_KEY`, :data:`CACHE_DIR`): changing any of them selects a fresh, empty directory.
+Base directory, in order: ``$DIPC_CACHE_DIR``; ``$NUMBA_CACHE_DIR/dipc``; the
+package's ``__pycache__`` when writable; ``$XDG_CACHE_HOME/dipc`` (``~/.cache/dipc``).  Key
+directories of other sources unused for a day are pruned when a new key is first used.
+
+Inlining
+--------
+numba compiles each kernel as a function of its own, and at LLVM's default inlining threshold the
+larger ones (the RK4 step, the laws) stay calls.  The engine's entry points are therefore compiled
+through :func:`compile_inlined`, which raises the threshold (:data:`INLINE_THRESHOLD`) for that
+compilation only: the loops become straight-line code.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import time
+import warnings
+from pathlib import Path
+
+import numba
+
+__all__ = [
+    "CACHED_SOURCES",
+    "PYTHON_ONLY_IMPORTS",
+    "source_key",
+    "SOURCE_KEY",
+    "CACHE_DIR",
+    "jit",
+    "INLINE_THRESHOLD",
+    "compile_inlined",
+    "cache_info",
+    "check_cache_locations",
+]
+
+#: The ``dipc`` package directory.
+PACKAGE_DIR = Path(__file__).resolve().parent.parent
+#: Packages (directories of ``dipc``) and modules whose code or constants numba compiles into the
+#: engine's functions: the cache key covers every ``.py`` file of them.
+CACHED_PACKAGES = ("kernels", "engine")
+CACHED_MODULES = ("tables.py", "params.py")
+#: Modules imported by the cached sources that contribute no compiled code (the Python glue that
+#: reads a controller's packed vector); ``tests/test_engine.py`` checks that every other import of
+#: a cached source is itself cached.
+PYTHON_ONLY_IMPORTS = ("controllers.base",)
+
+
+def cached_sources(directory: Path | str = PACKAGE_DIR) -> tuple[str, ...]:
+    """Paths (relative to the ``dipc`` directory ``directory``, sorted) of every cached source file."""
+    directory = Path(directory)
+    names = [f"{pkg}/{p.name}" for pkg in CACHED_PACKAGES for p in (directory / pkg).glob("*.py")]
+    return tuple(sorted(names + list(CACHED_MODULES)))
+
+
+#: Sources whose code is compiled into the engine's functions (the cache key covers them).
+CACHED_SOURCES = cached_sources()
+
+
+def source_key(directory: Path | str = PACKAGE_DIR) -> str:
+    """16 hex digits of SHA-256 over :func:`cached_sources` of the ``dipc`` directory ``directory``
+    (their names and contents) and numba's version."""
+    h = hashlib.sha256()
+    for name in cached_sources(directory):
+        h.update(name.encode())
+        h.update(Path(directory, name).read_bytes())
+    h.update(numba.__version__.encode())
+    return h.hexdigest()[:16]
+
+
+def _cache_base() -> Path:
+    env = os.environ.get("DIPC_CACHE_DIR")
+    if env:
+        return Path(env)
+    if numba.config.CACHE_DIR:
+        return Path(numba.config.CACHE_DIR) / "dipc"
+    pyc = PACKAGE_DIR / "__pycache__"
+    try:
+        pyc.mkdir(exist_ok=True)
+        if os.access(pyc, os.W_OK):
+            return pyc
+    except OSError:
+        pass
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "dipc"
+
+
+def _prepare_cache_dir(base: Path, key: str) -> Path:
+    path = base / f"numba-{key}"
+    if not path.is_dir():
+        try:
+            now = time.time()
+            for old in base.glob("numba-*"):
+                if old != path and old.is_dir() and now - old.stat().st_mtime > 86400:
+                    shutil.rmtree(old, ignore_errors=True)
+            path.mkdir(parents=True, exist_ok=True)
+        except OSError:
+            pass
+    return path
+
+
+SOURCE_KEY = source_key()
+CACHE_DIR = _prepare_cache_dir(_cache_base(), SOURCE_KEY)
+_COMPILED = {}
+
+
+def jit(parallel: bool = False, **kw):
+    """``numba.njit(cache=True)`` with the cache in :data:`CACHE_DIR` (numba reads
+    ``config.CACHE_DIR`` when the decorator builds the cache locator, so it is set only then)."""
+
+    def deco(fn):
+        old = numba.config.CACHE_DIR
+        numba.config.CACHE_DIR = str(CACHE_DIR)
+        try:
+            disp = numba.njit(cache=True, parallel=parallel, fastmath=False, error_model="numpy", **kw)(fn)
+        finally:
+            numba.config.CACHE_DIR = old
+        _COMPILED[fn.__name__] = disp
+        return disp
+
+    return deco
+
+
+#: LLVM's inlining threshold while the engine's entry points compile.  numba compiles every kernel
+#: as a function of its own and LLVM's default threshold (250) leaves the larger ones (the RK4 step,
+#: the laws) as calls; inlined, the loops become straight-line code that the loop vectoriser can turn
+#: into SIMD across the lanes of a batch, and the single-run loop drops the call overhead.
+INLINE_THRESHOLD = 5000
+
+
+def _default_inline_threshold() -> int:
+    # LLVM's threshold for numba's optimisation level (what holds when the option is not set)
+    return 250 if int(numba.config.OPT) > 2 else 225
+
+
+def compile_inlined(dispatcher, args):
+    """Compile (or load from the cache) ``dispatcher`` for the types of ``args`` with LLVM's
+    inlining threshold raised to :data:`INLINE_THRESHOLD`; returns the signature.
+
+    The option is process-wide, so it is set only for this compilation, under numba's compiler
+    lock, and reset to LLVM's default for numba's optimisation level after.
+    """
+    if not hasattr(dispatcher, "overloads"):  # NUMBA_DISABLE_JIT=1: a plain Python function
+        return None
+    sig = tuple(numba.typeof(a) for a in args)
+    if sig in dispatcher.overloads:
+        return sig
+    import llvmlite.binding as llvm
+    from numba.core.compiler_lock import global_compiler_lock
+
+    with global_compiler_lock:
+        llvm.set_option("dipc", f"-inline-threshold={INLINE_THRESHOLD}")
+        try:
+            dispatcher.compile(sig)
+        finally:
+            llvm.set_option("dipc", f"-inline-threshold={_default_inline_threshold()}")
+    return sig
+
+
+def cache_info() -> dict:
+    """Where each compiled function caches: ``{"key", "dir", "functions": {name: path}}``."""
+    funcs = {}
+    for name, disp in _COMPILED.items():
+        cache = getattr(disp, "_cache", None)
+        funcs[name] = getattr(cache, "_cache_path", None)
+    return {"key": SOURCE_KEY, "dir": str(CACHE_DIR), "functions": funcs}
+
+
+def check_cache_locations() -> None:
+    for name, path in cache_info()["functions"].items():
+        if path is not None and not str(path).startswith(str(CACHE_DIR)):
+            warnings.warn(
+                f"dipc.engine: numba caches {name} in {path}, not in {CACHE_DIR}; a change to "
+                "the kernels may not invalidate it (run with DIPC_CACHE_DIR set to a writable directory)",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+            return
+
+
+check_cache_locations()

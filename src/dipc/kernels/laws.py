@@ -1,0 +1,204 @@
+"""Every control law as a scalar kernel on a packed parameter vector ``cp``.
+
+The layout of each law's vector is given by its ``*_`` index names (built by the controller
+classes' ``packed()`` method); :func:`control_law` dispatches on the controller kind ``KIND_*``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba.extending import register_jitable
+
+from .physics import affine_terms_t, eliminate, numerators
+
+# Controller kinds understood by control_law (also used by dipc.engine).
+KIND_NONE = 0
+KIND_LQR = 1
+KIND_DBSMC = 2
+KIND_SMC = 3
+
+
+@register_jitable
+def sat(v):
+    """Unit saturation: ``v`` clipped to [-1, 1]."""
+    if v > 1.0:
+        return 1.0
+    if v < -1.0:
+        return -1.0
+    return v
+
+
+@register_jitable
+def sign(v):
+    """Signum with ``sign(0) = 0``."""
+    if v > 0.0:
+        return 1.0
+    if v < 0.0:
+        return -1.0
+    return 0.0
+
+
+@register_jitable
+def switching(s, width):
+    """``sat(s / width)`` for ``width > 0``; the pure ``sign(s)`` for ``width == 0``."""
+    if width > 0.0:
+        return sat(s / width)
+    return sign(s)
+
+
+@register_jitable
+def guarded_inverse(g, g_min):
+    """``1 / g`` with ``|g|`` floored at ``g_min`` (sign kept; ``g == 0`` counts as positive).
+
+    For ``|g| >= g_min`` this is exactly ``1 / g``.
+    """
+    if abs(g) >= g_min:
+        return 1.0 / g
+    if g < 0.0:
+        return -1.0 / g_min
+    return 1.0 / g_min
+
+
+@register_jitable
+def model_at(cp, o):
+    """The 10 packed plant parameters ``cp[o : o + 10]`` as a tuple (a controller's design model;
+    works for arrays and tuples alike)."""
+    return (cp[o], cp[o + 1], cp[o + 2], cp[o + 3], cp[o + 4], cp[o + 5], cp[o + 6], cp[o + 7], cp[o + 8], cp[o + 9])
+
+
+# DB-SMC packed layout
+DB_YD0, DB_YD1, DB_YD2, DB_C0, DB_C1, DB_C2, DB_C3, DB_C, DB_DELTA = range(9)
+DB_DZ1, DB_DZ2, DB_ZU1, DB_ZU2, DB_G2MIN = range(9, 14)
+DB_MODEL = 14  # 10 model parameters follow
+DB_IDZ1, DB_IDZ2, DB_IDELTA = 24, 25, 26  # 1/Dz1, 1/Dz2, 1/Delta (0 when Delta = 0)
+DB_LEN = 27
+
+
+@register_jitable
+def dbsmc_signals(x, cp):
+    """Internal signals of the DB-SMC (eq. 10-24).
+
+    Returns ``(e0, e1, e2, s0, z_D1, s_d1, z_D2, s_d2)``.
+    References are constants, so ``e_dot_i`` is the measured velocity.
+    """
+    e0 = x[0] - cp[DB_YD0]
+    e1 = x[2] - cp[DB_YD1]
+    e2 = x[4] - cp[DB_YD2]
+    e0d = x[1]
+    e1d = x[3]
+    s0 = cp[DB_C0] * e0 + e0d  # eq. (14)
+    z1 = sat(s0 * cp[DB_IDZ1]) * cp[DB_ZU1]  # eq. (22): sat(s0 / Dz1) zu1
+    sd1 = cp[DB_C1] * (e1 - z1) + e1d  # eq. (21)
+    z2 = sat(sd1 * cp[DB_IDZ2]) * cp[DB_ZU2]  # eq. (24): sat(s_d1 / Dz2) zu2
+    sd2 = cp[DB_C2] * (e2 - z2) + x[5]  # eq. (23)
+    return e0, e1, e2, s0, z1, sd1, z2, sd2
+
+
+@register_jitable
+def dbsmc_law(x, cp):
+    """The DB-SMC control force of eq. (25) [N]; see :func:`dbsmc_law_t`."""
+    return dbsmc_law_t(x, cp, math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4]))
+
+
+@register_jitable
+def dbsmc_law_t(x, cp, s1, c1, s2, c2):
+    """The DB-SMC control force of eq. (25) [N].
+
+    ``cp`` layout: ``yd0, yd1, yd2, c0, c1, c2, c3, C, Delta, Dz1, Dz2, zu1, zu2, g2_min``, the
+    controller's own 10 model parameters, then ``1/Dz1, 1/Dz2, 1/Delta`` (built by
+    :meth:`dipc.DBSMC.packed`).  ``Delta > 0`` replaces ``sign(s_d2)`` by ``sat(s_d2 / Delta)``;
+    ``Delta == 0`` is eq. (25) as printed.
+
+    Evaluation: with ``f2 = n_f / det`` and ``g2 = n_g / det`` from the elimination of D (``det > 0``),
+    ``u = (1/g2)(-f2 + w) = (w det - n_f) / n_g`` where ``w = -e2 - c2 e2_dot + yd2_ddot - c3 s_d2
+    - C sw(s_d2)``: one division.  Where ``|g2| < g2_min`` the divisor ``g2`` is replaced by
+    ``g2_min`` with the sign of ``g2`` (:func:`guarded_inverse`).
+    """
+    e0, e1, e2, s0, z1, sd1, z2, sd2 = dbsmc_signals(x, cp)
+    Pm = model_at(cp, DB_MODEL)
+    el = eliminate(x, Pm, s1, c1, s2, c2, s1 * c2 - c1 * s2, c1 * c2 + s1 * s2)
+    nf1, nf2 = numerators(el, el[9], el[10], el[11])
+    ng1, ng2 = numerators(el, 1.0, 0.0, 0.0)
+    det = el[12]
+    if cp[DB_DELTA] > 0.0:
+        sw = sat(sd2 * cp[DB_IDELTA])
+    else:
+        sw = sign(sd2)
+    ydd2 = 0.0  # constant reference
+    w = -e2 - cp[DB_C2] * x[5] + ydd2 - cp[DB_C3] * sd2 - cp[DB_C] * sw
+    g2_min = cp[DB_G2MIN]
+    if abs(ng2) >= g2_min * det:
+        return (w * det - nf2) / ng2
+    return guarded_inverse(ng2 * el[8], g2_min) * (w - nf2 * el[8])
+
+
+# LQR packed layout: K (6), x_ref (6)
+LQR_LEN = 12
+
+
+@register_jitable
+def lqr_law(x, cp):
+    """``u = -K (x - x_ref)``; ``cp = (K_1..K_6, xref_1..xref_6)``."""
+    u = 0.0
+    for i in range(6):
+        u -= cp[i] * (x[i] - cp[6 + i])
+    return u
+
+
+# classical SMC packed layout: S (6), x_ref (6), lam, eta, phi, den_min, model (10)
+SMC_S, SMC_XREF, SMC_LAM, SMC_ETA, SMC_PHI, SMC_DENMIN, SMC_MODEL = 0, 6, 12, 13, 14, 15, 16
+SMC_LEN = SMC_MODEL + 10
+
+
+@register_jitable
+def smc_law(x, cp):
+    """Classical SMC (see :func:`smc_law_t`)."""
+    return smc_law_t(x, cp, math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4]))
+
+
+@register_jitable
+def smc_law_t(x, cp, s1, c1, s2, c2):
+    """Classical SMC on one linear surface ``s = S (x - x_ref)``.
+
+    ``s_dot = S F(x) + (S G(x)) u``; the law makes ``s_dot = -lam s - eta sat(s / phi)``:
+    ``u = -(S F + lam s + eta sat(s/phi)) / (S G)``, with ``1/(S G)`` guarded by ``den_min``.
+    """
+    f0, f1, f2, g0, g1, g2 = affine_terms_t(
+        x, model_at(cp, SMC_MODEL), s1, c1, s2, c2, s1 * c2 - c1 * s2, c1 * c2 + s1 * s2
+    )
+    s = 0.0
+    for i in range(6):
+        s += cp[SMC_S + i] * (x[i] - cp[SMC_XREF + i])
+    sf = cp[0] * x[1] + cp[1] * f0 + cp[2] * x[3] + cp[3] * f1 + cp[4] * x[5] + cp[5] * f2
+    sg = cp[1] * g0 + cp[3] * g1 + cp[5] * g2
+    inv = guarded_inverse(sg, cp[SMC_DENMIN])
+    return -inv * (sf + cp[SMC_LAM] * s + cp[SMC_ETA] * switching(s, cp[SMC_PHI]))
+
+
+#: The longest packed vector of any law (the batch engine's lanes hold this many entries per run).
+CP_MAX = max(DB_LEN, LQR_LEN, SMC_LEN)
+
+
+@register_jitable
+def control_law(kind, cp, x):
+    """Dispatch on the controller kind (``KIND_*``)."""
+    if kind == KIND_LQR:
+        return lqr_law(x, cp)
+    if kind == KIND_DBSMC:
+        return dbsmc_law(x, cp)
+    if kind == KIND_SMC:
+        return smc_law(x, cp)
+    return 0.0
+
+
+@register_jitable
+def control_law_t(kind, cp, x, s1, c1, s2, c2):
+    """:func:`control_law` with ``sin``/``cos`` of the two angles given (shared with the RK4 step)."""
+    if kind == KIND_LQR:
+        return lqr_law(x, cp)
+    if kind == KIND_DBSMC:
+        return dbsmc_law_t(x, cp, s1, c1, s2, c2)
+    if kind == KIND_SMC:
+        return smc_law_t(x, cp, s1, c1, s2, c2)
+    return 0.0
