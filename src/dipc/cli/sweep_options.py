@@ -1,0 +1,200 @@
+"""Options shared by the sweep commands (``dipc roa``, ``dipc montecarlo``, ``dipc benchmark``).
+
+On top of the run options of ``dipc simulate`` (:func:`dipc.cli.options.add_run_options`):
+``--controller NAME|a,b|all`` (several controllers on the same runs), ``--out DIR``, ``--force``,
+``--scheduler``, ``--seed``, ``--success``, ``--success-band``, ``--chunk-size``, ``--no-progress``.
+
+``--set NAME=VALUE`` goes to every selected controller that has a parameter ``NAME``;
+``--set CTRL:NAME=VALUE`` to controller ``CTRL`` only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import math
+
+from .common import CLIError, nonnegative_int, parse_assignments, positive_int
+from .options import STATE_OPTS, add_run_options, build_run, load_config
+
+__all__ = ["ALL_CONTROLLERS", "add_sweep_options", "resolve_sweep", "sweep_dir", "manifest_of", "parse_pair"]
+
+#: What ``--controller all`` selects.
+ALL_CONTROLLERS = ("dbsmc", "lqr", "smc")
+#: Options that do not change a sweep's results (left out of the manifest: a sweep may resume under
+#: another scheduler or progress setting).
+_NOT_IN_MANIFEST = {"out", "force", "scheduler", "no_progress", "quiet", "handler", "command"}
+
+
+def add_sweep_options(p) -> None:
+    add_run_options(p)
+    from ..sweeps.success import DEFAULT_SWEEP_T_FINAL, SUCCESS_KINDS
+
+    p.add_argument(
+        "--controller",
+        default="all",
+        metavar="NAME|a,b|all",
+        help=f"controller(s) run on the same runs, side by side (default all = {','.join(ALL_CONTROLLERS)})",
+    )
+    p.add_argument(
+        "--t-final",
+        type=_positive,
+        default=None,
+        help=f"horizon [s] (default {DEFAULT_SWEEP_T_FINAL:g}: the DB-SMC's slow cart mode, docs/robustness.md)",
+    )
+    p.add_argument("--out", metavar="DIR", default=None, help="write the per-run CSV, figures, summary.json, report.md")
+    p.add_argument("--force", action="store_true", help="overwrite an --out DIR that holds a sweep of other options")
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="local|tcp://HOST:PORT",
+        help="run the chunks on Dask: a LocalCluster or an existing scheduler (needs dipc[dask])",
+    )
+    p.add_argument("--seed", type=nonnegative_int, default=0, help="seed of every random draw (default 0)")
+    p.add_argument(
+        "--success",
+        choices=SUCCESS_KINDS,
+        default="upright",
+        help="upright: not fallen and within the band of upright at rest at t_final (default); kept-up: not fallen",
+    )
+    p.add_argument(
+        "--success-band",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="band of a state component at t_final (repeatable; defaults x0=1, x0_dot=0.1, phi1=phi2=0.05, "
+        "phi1_dot=phi2_dot=0.5; inf for none)",
+    )
+    p.add_argument("--chunk-size", type=positive_int, default=1024, help="runs per chunk on disk (default 1024)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+
+
+def _positive(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return v
+
+
+def parse_pair(text: str | None, option: str) -> tuple[float, float] | None:
+    """``"A,B"`` -> ``(A, B)`` (finite, ``A <= B``); ``None`` stays ``None``."""
+    if text is None:
+        return None
+    parts = text.split(",")
+    try:
+        a, b = (float(x) for x in parts)
+    except ValueError:
+        raise CLIError(f"{option} expects A,B (two numbers), got {text!r}") from None
+    if not (math.isfinite(a) and math.isfinite(b)):
+        raise CLIError(f"{option} must be finite, got {text!r}")
+    if b < a:
+        raise CLIError(f"{option} must be increasing (A <= B), got {text!r}")
+    return a, b
+
+
+def _controller_names(text: str) -> list[str]:
+    from ..controllers import CONTROLLERS
+
+    names = list(ALL_CONTROLLERS) if text.strip() == "all" else [n.strip() for n in text.split(",")]
+    for n in names:
+        if n not in CONTROLLERS:
+            raise CLIError(f"--controller: unknown controller {n!r}; choose from {', '.join(CONTROLLERS)} or all")
+    if len(set(names)) != len(names):
+        raise CLIError(f"--controller: {text!r} names a controller twice")
+    return names
+
+
+def _settings_for(names: list[str], items: list[str]) -> dict[str, dict[str, str]]:
+    from ..controllers import CONTROLLERS
+
+    per: dict[str, dict[str, str]] = {n: {} for n in names}
+    for key, value in parse_assignments(items, "--set").items():
+        target, _, pname = key.rpartition(":")
+        if target:
+            if target not in per:
+                raise CLIError(f"--set {key}: controller {target!r} is not selected by --controller")
+            per[target][pname] = value
+            continue
+        takers = [n for n in names if pname in {s.name for s in CONTROLLERS[n].specs}]
+        if not takers:
+            raise CLIError(f"--set: no selected controller has a parameter {pname!r}")
+        for n in takers:
+            per[n][pname] = value
+    return per
+
+
+def resolve_sweep(args) -> dict:
+    """The selected controllers (each designed on the design model) and the run settings."""
+    from ..sweeps.success import DEFAULT_SWEEP_T_FINAL, Success
+
+    names = _controller_names(args.controller)
+    per = _settings_for(names, args.set)
+    cfg = load_config(args.config) if args.config else {}
+    cfg_name = cfg.get("controller", {}).get("name")
+    base_args = copy.copy(args)
+    base_args.controller = cfg_name or "none"
+    base_args.set = [f"{k}={v}" for k, v in per.get(base_args.controller, {}).items()]
+    if args.t_final is None and "t_final" not in cfg.get("simulation", {}):
+        base_args.t_final = DEFAULT_SWEEP_T_FINAL
+    from ..controllers import make_controller
+
+    spec = build_run(base_args)
+    base = spec.pop("controller")
+    ctrls = []
+    for n in names:
+        if n == base_args.controller:
+            ctrls.append(base)
+            continue
+        try:
+            ctrls.append(make_controller(n, per[n], base.model))
+        except ValueError as exc:
+            raise CLIError(f"--set: {exc}") from None
+    band = {}
+    for key, text in parse_assignments(args.success_band, "--success-band").items():
+        try:
+            band[key] = float(text)
+        except ValueError:
+            raise CLIError(f"--success-band: {key} must be a number, got {text!r}") from None
+    try:
+        success = Success(args.success, band)
+    except ValueError as exc:
+        raise CLIError(f"--success-band: {exc}") from None
+    state_given = any(getattr(args, k) is not None for k, _ in STATE_OPTS) or any(
+        k in cfg.get("simulation", {}) for k, _ in STATE_OPTS
+    )
+    spec.pop("method", None)
+    return {"controllers": dict(zip(names, ctrls)), "success": success, "state_given": state_given, **spec}
+
+
+def manifest_of(command: str, args) -> dict:
+    """The options that define a sweep's results (``sweep.json``)."""
+    from .. import __version__
+
+    opts = {k: v for k, v in sorted(vars(args).items()) if k not in _NOT_IN_MANIFEST and not callable(v)}
+    if args.config:
+        with open(args.config, "rb") as fh:
+            opts["config_content"] = fh.read().decode("utf-8", "replace")
+    return json.loads(json.dumps({"command": command, "dipc": __version__, "options": opts}, default=str))
+
+
+def sweep_dir(command: str, args, outputs=()):
+    """A checked :class:`dipc.sweeps.runner.SweepDir` for ``--out`` (None without ``--out``)."""
+    from ..sweeps.runner import SweepDir, check_scheduler
+
+    try:
+        check_scheduler(args.scheduler)
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
+    if args.out is None:
+        return None
+    d = SweepDir(args.out, manifest_of(command, args), force=args.force)
+    try:
+        d.check()
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
+    return d

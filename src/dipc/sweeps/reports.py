@@ -1,0 +1,117 @@
+"""Writing a sweep's files: per-run CSV, figures, ``summary.json`` and ``report.md``.
+
+Each writer takes a :class:`~dipc.sweeps.runner.SweepDir` and the computed result; every file goes
+through :func:`dipc.io.atomic_write`, and the same result gives the same bytes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..tables import STATE_NAMES
+from .output import csv_text, json_text, per_run_table
+from .roa import g2_edges, roa_summary
+
+__all__ = ["save_png", "write_roa", "ROA_OUTPUTS", "md_table"]
+
+ROA_OUTPUTS = ("roa.csv", "roa_success.png", "roa_settling.png", "roa_sample.png", "roa_fraction.png")
+
+
+def save_png(d, name: str, fig) -> None:
+    """Save ``fig`` as ``d/name`` (atomic, reproducible bytes: :func:`dipc.plotting.save_figure`)."""
+    from ..plotting import save_figure
+
+    save_figure(fig, d.path / name)
+
+
+def md_table(header, rows) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _g2_line(res, model) -> np.ndarray | None:
+    edges = g2_edges(res, model)
+    if edges is None:
+        return None
+    pts = [(e["g2_zero_phi1"], e["phi2"]) for e in edges if e["g2_zero_phi1"] is not None]
+    return np.array(pts) if pts else None
+
+
+def write_roa(d, res, *, options: dict, model=None) -> dict:
+    """Write a ROA result to ``d``; returns the summary."""
+    from ..params import DIPCParams
+    from . import figures
+
+    model = model or DIPCParams()
+    rs = res.runset
+    grid = res.axes is not None
+    inputs = {a: rs.x0[:, STATE_NAMES.index(a)] for a in (res.axes if grid else STATE_NAMES)}
+    header, rows = per_run_table(rs.names, rs.ctrl, inputs, res.results, res.success_flags)
+    d.write_text("roa.csv", csv_text(header, rows))
+    summary = {"mode": "grid" if grid else "sample", "options": options, **roa_summary(res)}
+    if grid:
+        summary["axes"] = list(res.axes)
+        summary["grid"] = [len(v) for v in res.values]
+        summary["ranges"] = [[float(v[0]), float(v[-1])] for v in res.values]
+        edges = g2_edges(res, model)
+        if edges is not None:
+            summary["g2_edges"] = edges
+        line = _g2_line(res, model)
+        save_png(d, "roa_success.png", figures.roa_maps(res, kind="success", g2_zero=line))
+        save_png(d, "roa_settling.png", figures.roa_maps(res, kind="settling", g2_zero=line))
+    else:
+        save_png(d, "roa_sample.png", figures.roa_sample_figure(res))
+        fr = [summary["controllers"][n]["fraction"] for n in res.names]
+        iv = [summary["controllers"][n]["wilson95"] for n in res.names]
+        save_png(d, "roa_fraction.png", figures.fraction_bars(res.names, fr, iv, title="sampled ROA"))
+    d.write_text("summary.json", json_text(summary))
+    d.write_text("report.md", roa_report(summary, res))
+    return summary
+
+
+def roa_report(summary: dict, res) -> str:
+    grid = summary["mode"] == "grid"
+    out = [f"# Region of attraction ({summary['mode']})", "", "Options: `summary.json` (`options`).", ""]
+    out.append(res.criterion.describe() + ".")
+    out.append("")
+    if grid:
+        (a0, a1), (r0, r1) = summary["axes"], summary["ranges"]
+        g = summary["grid"]
+        out.append(f"Grid {g[0]} x {g[1]}: {a0} in [{r0[0]:g}, {r0[1]:g}], {a1} in [{r1[0]:g}, {r1[1]:g}].")
+    else:
+        out.append(f"{res.success.shape[1]} initial states drawn uniformly from the box of the command's ranges.")
+    out.append("")
+    rows = []
+    for name, c in summary["controllers"].items():
+        lo, hi = c["wilson95"]
+        med = "" if c["settling_median"] is None else f"{c['settling_median']:.3g}"
+        rows.append(
+            [
+                name,
+                f"{c['successes']}/{c['points']}",
+                f"{100 * c['fraction']:.1f} %",
+                f"[{100 * lo:.1f}, {100 * hi:.1f}] %",
+                med,
+            ]
+        )
+    out.append(
+        md_table(["controller", "successes", "fraction", "95 % Wilson", "median settling of the angles [s]"], rows)
+    )
+    if "g2_edges" in summary:
+        out.append("ROA edge along phi1 >= 0 (largest phi1 up to which every grid point succeeds) beside the zero of")
+        out.append("the DB-SMC's divisor g2 at rest, for a few phi2 rows:")
+        out.append("")
+        edges = summary["g2_edges"]
+        pick = sorted({int(round(i)) for i in np.linspace(0, len(edges) - 1, min(9, len(edges)))})
+        names = list(summary["controllers"])
+        rows = []
+        for i in pick:
+            e = edges[i]
+            z = e["g2_zero_phi1"]
+            rows.append(
+                [f"{e['phi2']:.3g}", "" if z is None else f"{z:.4g}"]
+                + ["" if e[n] is None else f"{e[n]:.4g}" for n in names]
+            )
+        out.append(md_table(["phi2 [rad]", "g2 = 0 at phi1 [rad]"] + [f"{n} edge [rad]" for n in names], rows))
+    return "\n".join(out) + "\n"
