@@ -115,3 +115,65 @@ def roa_report(summary: dict, res) -> str:
             )
         out.append(md_table(["phi2 [rad]", "g2 = 0 at phi1 [rad]"] + [f"{n} edge [rad]" for n in names], rows))
     return "\n".join(out) + "\n"
+
+
+MC_OUTPUTS = ("montecarlo.csv", "montecarlo_success.png", "montecarlo_metrics.png")
+_UNITS = {"settling_x0": "s", "settling_phi1": "s", "settling_phi2": "s", "peak_u": "N"}
+_UNITS |= {"iae_x0": "m s", "iae_phi1": "rad s", "iae_phi2": "rad s"}
+
+
+def write_montecarlo(d, res, *, options: dict) -> dict:
+    """Write a Monte Carlo result to ``d``; returns the summary."""
+    from . import figures
+    from .output import REPORTED_METRICS, col
+
+    rs = res.runset
+    k = len(rs.names)
+    inputs = {name: np.tile(v, k) for name, v in res.drawn.items()}
+    header, rows = per_run_table(rs.names, rs.ctrl, inputs, res.results, res.success)
+    d.write_text("montecarlo.csv", csv_text(header, rows))
+    summary = {"options": options, **res.summary()}
+    fr = [summary["controllers"][n]["fraction"] for n in rs.names]
+    iv = [summary["controllers"][n]["wilson95"] for n in rs.names]
+    save_png(d, "montecarlo_success.png", figures.fraction_bars(rs.names, fr, iv, title=f"Monte Carlo, {res.n} plants"))
+    per_metric = {}
+    for m in REPORTED_METRICS:
+        per_metric[m] = [
+            np.where(res.success[res.per_controller(i)], col(res.results[res.per_controller(i)], m), np.nan)
+            for i in range(k)
+        ]
+    save_png(d, "montecarlo_metrics.png", figures.metric_boxes(rs.names, per_metric, _UNITS))
+    d.write_text("summary.json", json_text(summary))
+    d.write_text("report.md", montecarlo_report(summary, res))
+    return summary
+
+
+def montecarlo_report(summary: dict, res) -> str:
+    out = ["# Monte Carlo", "", "Options: `summary.json` (`options`).", "", res.criterion.describe() + ".", ""]
+    rows = []
+    for name, c in summary["controllers"].items():
+        lo, hi = c["wilson95"]
+        med = {m: c["metrics"][m]["median"] for m in ("settling_phi1", "settling_phi2", "settling_x0", "peak_u")}
+        cells = ["" if v is None else f"{v:.3g}" for v in med.values()]
+        rows.append(
+            [
+                name,
+                f"{c['successes']}/{summary['cases']}",
+                f"{100 * c['fraction']:.1f} %",
+                f"[{100 * lo:.1f}, {100 * hi:.1f}] %",
+                *cells,
+            ]
+        )
+    head = [
+        "controller",
+        "successes",
+        "fraction",
+        "95 % Wilson",
+        "median settling phi1 [s]",
+        "phi2 [s]",
+        "x0 [s]",
+        "median peak u [N]",
+    ]
+    out.append(md_table(head, rows))
+    out.append("Medians over the successful runs that settle (band 0.01 m / 0.01 rad, docs/metrics.md).")
+    return "\n".join(out) + "\n"

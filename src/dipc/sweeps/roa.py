@@ -73,7 +73,8 @@ def _runset(ctrls, names, x0s, params, settings) -> RunSet:
         names=names,
         ctrl=np.repeat(np.arange(k, dtype=np.int64), n),
         x0=np.tile(x0s, (k, 1)),
-        params=np.tile(params.as_array(), (k * n, 1)),
+        plants=(params,),
+        plant=np.zeros(k * n, dtype=np.int64),
         **settings,
     )
 

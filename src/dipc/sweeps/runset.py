@@ -34,7 +34,7 @@ class RunSet:
     controllers, names : K controllers (each keeps its own design model) and their labels
     ctrl : (N,) index into ``controllers``
     x0 : (N, 6) initial states
-    params : (N, P) plant arrays (``DIPCParams.as_array()``)
+    plants, plant : the distinct plants (``DIPCParams``) and the index of each run's plant
     u_max : None, float, or (N,) saturation [N]
     disturbance : None or (N, len(DIST_NAMES)) in-kernel disturbance fields
     pulses : None or (N, k, 3) force pulses ``(t_on, width, height)`` added to the force
@@ -45,7 +45,8 @@ class RunSet:
     names: tuple[str, ...]
     ctrl: NDArray[np.int64]
     x0: NDArray[np.float64]
-    params: NDArray[np.float64]
+    plants: tuple
+    plant: NDArray[np.int64]
     t_final: float = 20.0
     dt: float = 1e-3
     substeps: int = 1
@@ -59,7 +60,7 @@ class RunSet:
         n = self.ctrl.shape[0]
         if n < 1:
             raise ValueError("a sweep needs at least one run")
-        for name in ("x0", "params"):
+        for name in ("x0", "plant"):
             if getattr(self, name).shape[0] != n:
                 raise ValueError(f"RunSet.{name} must have one row per run ({n})")
         for name in ("disturbance", "pulses", "seeds"):
@@ -100,10 +101,12 @@ def _batch(rs: RunSet, kinds, packed, lo: int, hi: int) -> NDArray[np.float64]:
         kw["disturbance"] = pulse_series(rs.pulses[lo:hi], n, rs.dt)
     if rs.seeds is not None:
         kw["seeds"] = rs.seeds[lo:hi]
+    pidx = rs.plant[lo:hi]
+    params = rs.plants[int(pidx[0])] if np.all(pidx == pidx[0]) else [rs.plants[int(i)] for i in pidx]
     res = simulate_batch(
         (kinds[idx], packed[idx]),
         rs.x0[lo:hi],
-        params=rs.params[lo:hi],
+        params=params,
         t_final=rs.t_final,
         dt=rs.dt,
         substeps=rs.substeps,

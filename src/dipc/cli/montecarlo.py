@@ -1,0 +1,94 @@
+"""``dipc montecarlo``: success fraction over plants drawn around the nominal one."""
+
+from __future__ import annotations
+
+import argparse
+
+from .common import CLIError, finite_float
+from .sweep_options import add_sweep_options, parse_pair, resolve_sweep, sweep_dir
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "montecarlo",
+        help="success fraction over uncertain plants and initial states",
+        description="Run every controller on N plants drawn around the nominal one (uniform factors, "
+        "docs/robustness.md) and initial states drawn around the base one (default the paper's); "
+        "every controller keeps its nominal design model. Files with --out: montecarlo.csv (one row "
+        "per run with the drawn values), montecarlo_success.png, montecarlo_metrics.png, summary.json, report.md.",
+        epilog="Example: dipc montecarlo --n 10000 --mass-uncertainty 0.3 --x0-spread 0.05 --out mc/",
+        conflict_handler="resolve",
+    )
+    add_sweep_options(p)
+    p.add_argument("--n", type=_count, default=1000, help="number of drawn cases (default 1000)")
+    for name, what in (("mass", "m_c, m_p1, m_p2"), ("length", "L1, L2"), ("inertia", "J1, J2")):
+        p.add_argument(
+            f"--{name}-uncertainty",
+            dest=f"{name}_uncertainty",
+            type=finite_float,
+            default=0.0,
+            metavar="R",
+            help=f"{what} each times U(1-R, 1+R) (default 0)",
+        )
+    p.add_argument("--friction-range", default=None, metavar="A,B", help="viscous b0, b1, b2 each U(A, B)")
+    p.add_argument("--x0-spread", type=finite_float, default=0.0, metavar="S", help="phi1, phi2 each + U(-S, S) rad")
+    p.set_defaults(handler=run)
+
+
+def _count(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return v
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..sweeps.montecarlo import Uncertainty, engine_models_friction, montecarlo
+    from ..sweeps.reports import MC_OUTPUTS, write_montecarlo
+
+    try:
+        unc = Uncertainty(
+            mass=args.mass_uncertainty,
+            length=args.length_uncertainty,
+            inertia=args.inertia_uncertainty,
+            friction=parse_pair(args.friction_range, "--friction-range"),
+            x0_spread=args.x0_spread,
+        )
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
+    if unc.friction is not None and not engine_models_friction():
+        raise CLIError("--friction-range: not available yet (the batch engine does not model plant friction)")
+    spec = resolve_sweep(args)
+    out = sweep_dir("montecarlo", args)
+    if out is not None:
+        out.open(MC_OUTPUTS + ("summary.json", "report.md"))
+    res = montecarlo(
+        spec["controllers"],
+        n=args.n,
+        uncertainty=unc,
+        seed=args.seed,
+        x0=spec["x0"] if spec["state_given"] else None,
+        params=spec["params"],
+        success=spec["success"],
+        t_final=spec["t_final"],
+        dt=spec["dt"],
+        substeps=spec["substeps"],
+        u_max=spec["u_max"],
+        track_limit=spec["track_limit"],
+        out=out,
+        scheduler=args.scheduler,
+        chunk_size=args.chunk_size,
+        show_progress=not args.no_progress,
+    )
+    if out is not None:
+        write_montecarlo(out, res, options=out.manifest["options"])
+    if not args.quiet:
+        for name, c in res.summary()["controllers"].items():
+            lo, hi = c["wilson95"]
+            print(f"{name}: {100 * c['fraction']:.1f} % succeed (95 % Wilson [{100 * lo:.1f}, {100 * hi:.1f}] %)")
+        if out is not None:
+            print(f"-> {out.path}")
+    return 0

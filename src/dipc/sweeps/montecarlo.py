@@ -1,0 +1,186 @@
+"""Monte Carlo: the fraction of uncertain plants (and initial states) each controller holds.
+
+Draws (``numpy.random.default_rng(seed)``, one row of draws per run, the same rows for every
+controller; every controller keeps its nominal design model):
+
+=====================  ===================================================================
+option                 distribution
+=====================  ===================================================================
+``mass=r``             ``m_c, m_p1, m_p2`` each times an independent ``U(1 - r, 1 + r)``
+``length=r``           ``L1, L2`` each times ``U(1 - r, 1 + r)`` (the centre-of-mass distances
+                       ``r1, r2`` with them: the links stay uniform)
+``inertia=r``          ``J1, J2`` each times ``U(1 - r, 1 + r)``
+``friction=(a, b)``    viscous ``b0, b1, b2`` each ``U(a, b)`` [N s/m, N m s/rad]
+``x0_spread=s``        ``phi1, phi2`` each plus ``U(-s, s)`` rad around the base initial state
+=====================  ===================================================================
+
+The draws are taken in this fixed layout whatever the options, so a run's draws depend only on
+the seed and its index.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..params import DIPCParams
+from ..tables import STATE_INDEX, paper_x0
+from .output import REPORTED_METRICS, col, named_controllers, success_of
+from .runner import DEFAULT_CHUNK, execute
+from .runset import RunSet
+from .stats import wilson_interval
+from .success import DEFAULT_SWEEP_T_FINAL, Success
+
+__all__ = ["Uncertainty", "montecarlo_runset", "montecarlo", "MonteCarloResult", "engine_models_friction"]
+
+_DRAWN = ("m_c", "m_p1", "m_p2", "L1", "L2", "J1", "J2", "b0", "b1", "b2", "phi1", "phi2")
+
+
+def engine_models_friction() -> bool:
+    """Whether the batch engine applies the plant's friction (a 20-step probe with and without)."""
+    from ..batch import simulate_batch
+
+    x0 = np.array([0.0, 1.0, 0.0, 0.0, 0.0, 0.0])
+    a = simulate_batch(None, x0, params=DIPCParams(), t_final=0.02).x_final[0]
+    b = simulate_batch(None, x0, params=DIPCParams(b0=5.0), t_final=0.02).x_final[0]
+    return bool(a[1] != b[1])
+
+
+@dataclass(frozen=True)
+class Uncertainty:
+    """Relative half-widths of the uniform factors, the viscous-friction range and the angle spread."""
+
+    mass: float = 0.0
+    length: float = 0.0
+    inertia: float = 0.0
+    friction: tuple[float, float] | None = None
+    x0_spread: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name, opt in (
+            ("mass", "--mass-uncertainty"),
+            ("length", "--length-uncertainty"),
+            ("inertia", "--inertia-uncertainty"),
+        ):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and 0 <= v < 1):
+                raise ValueError(f"{opt} must be in [0, 1), got {v!r}")
+        if not (math.isfinite(self.x0_spread) and self.x0_spread >= 0):
+            raise ValueError(f"--x0-spread must be a non-negative number, got {self.x0_spread!r}")
+        if self.friction is not None:
+            a, b = self.friction
+            if not (math.isfinite(a) and math.isfinite(b) and 0 <= a <= b):
+                raise ValueError(f"--friction-range must be 0 <= A <= B, got {a!r},{b!r}")
+
+
+def montecarlo_runset(
+    controllers, *, n: int, uncertainty: Uncertainty, seed: int = 0, x0=None, params=None, **settings
+) -> tuple[RunSet, dict[str, np.ndarray]]:
+    """The run set (controller-major) and the drawn values of each of the ``n`` cases."""
+    if isinstance(n, bool) or int(n) != n or n < 1:
+        raise ValueError(f"--n must be a positive integer, got {n!r}")
+    n = int(n)
+    base = params or DIPCParams()
+    x_base = paper_x0() if x0 is None else np.asarray(x0, dtype=np.float64).reshape(6)
+    rng = np.random.default_rng(int(seed))
+    u = rng.random((n, len(_DRAWN)))
+    unc = uncertainty
+    rel = {"m_c": unc.mass, "m_p1": unc.mass, "m_p2": unc.mass, "L1": unc.length, "L2": unc.length}
+    rel |= {"J1": unc.inertia, "J2": unc.inertia}
+    drawn: dict[str, np.ndarray] = {}
+    for j, name in enumerate(_DRAWN[:7]):
+        drawn[name] = getattr(base, name) * (1.0 + rel[name] * (2.0 * u[:, j] - 1.0))
+    if unc.friction is not None:
+        fa, fb = unc.friction
+        for j, name in enumerate(("b0", "b1", "b2"), start=7):
+            drawn[name] = fa + (fb - fa) * u[:, j]
+    x0s = np.tile(x_base, (n, 1))
+    for j, name in enumerate(("phi1", "phi2"), start=10):
+        x0s[:, STATE_INDEX[name]] += unc.x0_spread * (2.0 * u[:, j] - 1.0)
+        drawn[name] = x0s[:, STATE_INDEX[name]]
+    plants = []
+    for i in range(n):
+        ch = {k: float(v[i]) for k, v in drawn.items() if k not in ("phi1", "phi2")}
+        ch["r1"] = base.r1 * ch["L1"] / base.L1
+        ch["r2"] = base.r2 * ch["L2"] / base.L2
+        plants.append(base.replace(**ch))
+    ctrls, names = named_controllers(controllers)
+    k = len(ctrls)
+    rs = RunSet(
+        controllers=ctrls,
+        names=names,
+        ctrl=np.repeat(np.arange(k, dtype=np.int64), n),
+        x0=np.tile(x0s, (k, 1)),
+        plants=tuple(plants),
+        plant=np.tile(np.arange(n, dtype=np.int64), k),
+        **settings,
+    )
+    return rs, drawn
+
+
+@dataclass(frozen=True, eq=False)
+class MonteCarloResult:
+    runset: RunSet
+    drawn: dict[str, np.ndarray]
+    results: np.ndarray
+    success: np.ndarray  # (N,) bool
+    criterion: Success
+    n: int
+
+    def per_controller(self, i: int) -> slice:
+        return slice(i * self.n, (i + 1) * self.n)
+
+    def summary(self) -> dict:
+        out = {"criterion": self.criterion.to_dict(), "cases": self.n, "controllers": {}}
+        for i, name in enumerate(self.runset.names):
+            sl = self.per_controller(i)
+            ok = self.success[sl]
+            k = int(ok.sum())
+            lo, hi = wilson_interval(k, self.n)
+            stats = {}
+            for m in REPORTED_METRICS:
+                v = col(self.results[sl], m)[ok]
+                v = v[np.isfinite(v)]
+                stats[m] = (
+                    {
+                        "n": int(v.size),
+                        "median": float(np.median(v)),
+                        "q05": float(np.quantile(v, 0.05)),
+                        "q95": float(np.quantile(v, 0.95)),
+                    }
+                    if v.size
+                    else {"n": 0, "median": None, "q05": None, "q95": None}
+                )
+            out["controllers"][name] = {"successes": k, "fraction": k / self.n, "wilson95": [lo, hi], "metrics": stats}
+        return out
+
+
+def montecarlo(
+    controllers,
+    *,
+    n: int,
+    uncertainty: Uncertainty,
+    seed: int = 0,
+    x0=None,
+    params=None,
+    success: Success | None = None,
+    t_final: float = DEFAULT_SWEEP_T_FINAL,
+    out=None,
+    scheduler=None,
+    chunk_size: int = DEFAULT_CHUNK,
+    show_progress: bool = False,
+    **settings,
+) -> MonteCarloResult:
+    """Run the Monte Carlo study (see the module docstring); ``out`` a :class:`SweepDir` to resume."""
+    if uncertainty.friction is not None and not engine_models_friction():
+        raise ValueError("--friction-range: not available yet (the batch engine does not model plant friction)")
+    rs, drawn = montecarlo_runset(
+        controllers, n=n, uncertainty=uncertainty, seed=seed, x0=x0, params=params, t_final=t_final, **settings
+    )
+    results = execute(
+        rs, out=out, chunk_size=chunk_size, scheduler=scheduler, show_progress=show_progress, desc="montecarlo"
+    )
+    crit = success or Success()
+    return MonteCarloResult(rs, drawn, results, success_of(results, crit), crit, int(n))
