@@ -59,3 +59,22 @@ def test_docs_results_are_what_reproduce_gives(tmp_path):
         assert len(ours) == len(committed), name
         for r1, r2 in zip(ours, committed):
             assert len(r1) == len(r2) and all(_same_cell(a, b) for a, b in zip(r1, r2)), (name, r1[:4])
+
+
+def test_readme_documents_every_config_table_and_key():
+    """The README's 'Configuration files' table names every table and key of the schema."""
+    from dipc import config
+
+    readme = (ROOT / "README.md").read_text()
+    section = readme.split("### Configuration files", 1)[1].split("\n## ", 1)[0]
+    for table in config.TABLES:
+        assert f"`[{table}]`" in section, table
+    for key in config.table_fields("simulation"):
+        assert f"`{key}`" in section, key
+    # the example is a valid configuration
+    import tomllib
+
+    example = section.split("```toml\n", 1)[1].split("```", 1)[0]
+    assert config.validate(tomllib.loads(example), "README")["controller"]["name"] == "lqr"
+    for code in ("| 0 |", "| 2 |", "| 1 |"):
+        assert code in readme.split("### Exit codes", 1)[1]

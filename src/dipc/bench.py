@@ -65,16 +65,18 @@ DT = 1e-3
 #: Columns of the angles, whose largest deviation from the ZOH reference each row reports.
 _ANGLES = [STATE_INDEX["phi1"], STATE_INDEX["phi2"]]
 LANES_ONE = "compiled-batch, lanes=1"
+#: Memory per run of a summaries-only batch (final state, metrics, inputs) [bytes], an upper bound.
+_BATCH_BYTES_PER_RUN = 1024
 
 Log = Callable[[str], None]
 
 
 def steps_of(t_final: float, dt: float = DT) -> int:
-    """Control periods in ``t_final``; a ValueError naming ``t_final`` unless it is a whole number of ``dt``."""
-    n = int(round(t_final / dt))
-    if n < 1 or abs(n * dt - t_final) > 1e-9 * max(1.0, t_final):
-        raise ValueError(f"t_final must be a whole number of {dt * 1e3:g} ms, got {t_final!r}")
-    return n
+    """Control periods in ``t_final``; a ValueError naming ``t_final`` unless it is a whole number of
+    ``dt`` and the trajectory fits :func:`dipc.config.check_run_size`."""
+    from .config import check_run_size
+
+    return int(check_run_size(t_final, dt, labels={"t_final": "t_final", "dt": "dt"}, given={"t_final"}).periods)
 
 
 @dataclass(frozen=True)
@@ -94,6 +96,20 @@ class BenchSettings:
         return cls(
             t_final=0.2, n_batch=64, repeats=2, slow_repeats=1, law_calls=10_000, skip=frozenset(skip), quick=True
         )
+
+    def check(self) -> None:
+        """ValueError naming the setting unless the sizes are usable (before any work)."""
+        from .config import MAX_RUN_BYTES
+
+        steps_of(self.t_final)
+        if self.n_batch * _BATCH_BYTES_PER_RUN > MAX_RUN_BYTES:
+            raise ValueError(
+                f"n_batch: {self.n_batch} runs would hold {self.n_batch * _BATCH_BYTES_PER_RUN / 2**30:.3g} GiB of "
+                f"summaries; the limit is {MAX_RUN_BYTES / 2**30:g} GiB (at most {MAX_RUN_BYTES // _BATCH_BYTES_PER_RUN} runs)"
+            )
+        unknown = sorted(set(self.skip) - set(METHODS))
+        if unknown:
+            raise ValueError(f"skip: unknown method(s) {', '.join(unknown)}; choose from {', '.join(METHODS)}")
 
     @property
     def n_steps(self) -> int:
@@ -384,9 +400,7 @@ def run_bench(settings: BenchSettings, log: Log | None = None) -> BenchReport:
     settings, before any work.
     """
     log = log or (lambda _msg: None)
-    unknown = sorted(set(settings.skip) - set(METHODS))
-    if unknown:
-        raise ValueError(f"skip: unknown method(s) {', '.join(unknown)}; choose from {', '.join(METHODS)}")
+    settings.check()
     n = settings.n_steps
     log("importing and compiling (from the cache when it exists)")
     import numba

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import json
+import warnings
 
 import numpy as np
 
-from .common import CLIError, check_output_path, parse_assignments, positive_float
+from .common import CLIError, check_output_path, parse_assignments, path_arg, positive_float
 
 
 def register(sub) -> None:
@@ -43,7 +44,9 @@ def register(sub) -> None:
         help="horizon of the nominal run from the paper's initial state [s] (default 20)",
     )
     p.add_argument("--no-run", action="store_true", help="skip the nominal run")
-    p.add_argument("--json", metavar="FILE", default=None, help="also write the analysis as JSON")
+    p.add_argument(
+        "--json", metavar="FILE", type=path_arg("--json"), default=None, help="also write the analysis as JSON"
+    )
     p.set_defaults(handler=run)
 
 
@@ -92,19 +95,31 @@ def print_nominal(n: dict) -> None:
 
 def run(args) -> int:
     from ..analysis.summary import analyze_controller
-    from ..controllers import make_controller
+    from ..config import ConfigError, check_run_size
     from .common import atomic_write
-    from .options import plant_from
+    from .options import controller_from, plant_from
 
     if args.json:
         check_output_path(args.json, "--json", (".json",))
+    if not args.no_run:
+        try:
+            check_run_size(args.t_final, 1e-3, labels={"t_final": "--t-final"}, given={"t_final"})
+        except ConfigError as exc:
+            raise CLIError(str(exc)) from None
     plant = plant_from({}, parse_assignments(args.param, "--param"), "--param")
     model = plant_from({}, parse_assignments(args.model_param, "--model-param"), "--model-param")
+    settings = parse_assignments(args.set, "--set")
+    origin = {k: f"--set {k}" for k in settings}
+    controller = controller_from(
+        args.controller, settings, origin, model, "--model-param" if args.model_param else None
+    )
     try:
-        controller = make_controller(args.controller, parse_assignments(args.set, "--set"), model)
-    except ValueError as exc:
-        raise CLIError(f"--set: {exc}") from None
-    a = analyze_controller(controller, plant, None if args.no_run else args.t_final)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)
+            a = analyze_controller(controller, plant, None if args.no_run else args.t_final)
+    except (ArithmeticError, RuntimeWarning, np.linalg.LinAlgError) as exc:
+        who = "--param" if args.param else "--model-param" if args.model_param else "--set"
+        raise CLIError(f"{who}: the analysis fails on these values ({exc})") from None
     print_linear(a, controller)
     if "nominal_run" in a:
         print_nominal(a["nominal_run"])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import copy
 
-from .common import CLIError, check_output_path, positive_float, positive_int
+from .common import CLIError, check_output_path, path_arg, positive_float, positive_int
 from .options import add_run_options, build_run
 
 #: Default frame rate of an animation [frames/s] (divides 100: exact GIF delays).
@@ -62,7 +62,15 @@ def register(sub) -> None:
         help="control law(s), comma-separated, drawn side by side from the same start "
         "(default: none, or [controller] name in --config); --set applies to each",
     )
-    p.add_argument("--output", "--out", dest="output", metavar="FILE", required=True, help="FILE.gif or FILE.mp4")
+    p.add_argument(
+        "--output",
+        "--out",
+        dest="output",
+        metavar="FILE",
+        type=path_arg("--output"),
+        required=True,
+        help="FILE.gif or FILE.mp4",
+    )
     add_animation_options(p)
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
     p.set_defaults(handler=run)

@@ -10,7 +10,7 @@ import json
 import sys
 
 from ..bench import METHODS
-from .common import CLIError, atomic_write, check_output_path, positive_float, positive_int
+from .common import CLIError, atomic_write, check_output_path, path_arg, positive_float, positive_int
 
 
 def register(sub) -> None:
@@ -56,22 +56,20 @@ def register(sub) -> None:
         action="store_true",
         help="tiny sizes for a smoke test (0.2 s horizon, N=64, 1-2 repeats): numbers are not meaningful",
     )
-    p.add_argument("--json", metavar="FILE", default=None, help="write the rows as JSON to FILE")
+    p.add_argument(
+        "--json", metavar="FILE", type=path_arg("--json"), default=None, help="write the rows as JSON to FILE"
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress messages on stderr")
     p.set_defaults(handler=run)
 
 
 def settings_from(args: argparse.Namespace):
     """The :class:`dipc.bench.BenchSettings` of the options (errors name the option)."""
-    from ..bench import BenchSettings, steps_of
+    from ..bench import BenchSettings
 
     if args.quick:
         return BenchSettings.make_quick(skip=args.skip)
-    try:
-        steps_of(args.t_final)
-    except ValueError as exc:
-        raise CLIError(f"--t-final: {exc}") from None
-    return BenchSettings(
+    s = BenchSettings(
         t_final=args.t_final,
         n_batch=args.n_batch,
         repeats=args.repeats,
@@ -79,6 +77,12 @@ def settings_from(args: argparse.Namespace):
         law_calls=args.law_calls,
         skip=frozenset(args.skip),
     )
+    try:
+        s.check()
+    except ValueError as exc:
+        setting = str(exc).split(":", 1)[0]
+        raise CLIError(f"--{setting.replace('_', '-')}: {str(exc).split(': ', 1)[1]}") from None
+    return s
 
 
 def fmt_time(s: float) -> str:

@@ -10,6 +10,7 @@ import math
 import os
 from pathlib import Path
 
+from ..config import ConfigError, check_path_text
 from ..io import atomic_write as atomic_write
 from ..progress import progress as progress
 
@@ -19,6 +20,7 @@ __all__ = [
     "parse_assignments",
     "atomic_write",
     "check_output_path",
+    "path_arg",
     "finite_float",
     "positive_float",
     "positive_int",
@@ -89,11 +91,34 @@ def nonnegative_int(text: str) -> int:
     return _int_at_least(text, 0, "non-negative")
 
 
+def path_arg(option: str):
+    """An argparse ``type=`` for a path option: refuses an empty, NUL-holding or over-long path
+    (:func:`dipc.config.check_path_text`) at parse time."""
+
+    def parse(text: str) -> str:
+        try:
+            return check_path_text(text, option)
+        except ConfigError as exc:
+            raise argparse.ArgumentTypeError(str(exc).removeprefix(f"{option}: ")) from None
+
+    parse.__name__ = "path"
+    return parse
+
+
+def check_path(path: str | os.PathLike, option: str) -> str:
+    """:func:`dipc.config.check_path_text` as a CLIError."""
+    try:
+        return check_path_text(path, option)
+    except ConfigError as exc:
+        raise CLIError(str(exc)) from None
+
+
 def check_output_path(
     path: str | os.PathLike, option: str = "--output", suffixes: tuple[str, ...] | None = None
 ) -> Path:
-    """Validate an output file path before any work: known suffix, writable existing directory."""
-    p = Path(path)
+    """Validate an output file path before any work: not empty nor over-long, known suffix,
+    writable existing directory."""
+    p = Path(check_path(path, option))
     if suffixes is not None and p.suffix.lower() not in suffixes:
         raise CLIError(f"{option} must end in {' or '.join(suffixes)}, got {str(p)!r}")
     parent = p.parent if str(p.parent) else Path(".")
@@ -101,6 +126,10 @@ def check_output_path(
         raise CLIError(f"{option}: directory {str(parent)!r} does not exist")
     if not os.access(parent, os.W_OK):
         raise CLIError(f"{option}: directory {str(parent)!r} is not writable")
-    if p.is_dir():
+    try:
+        is_dir = p.is_dir()
+    except OSError as exc:
+        raise CLIError(f"{option}: cannot use {str(p)!r} ({exc.strerror or exc})") from None
+    if is_dir:
         raise CLIError(f"{option}: {str(p)!r} is a directory")
     return p

@@ -2,30 +2,65 @@
 animation): controller and gains, plant, design model, initial state, horizon, step, limits and a
 ``--config`` TOML file.  :func:`add_run_options` declares them, :func:`build_run` resolves them into
 the keyword arguments of :func:`dipc.simulate`.
+
+Every value is checked by the schema of :mod:`dipc.config`, whether it comes from a flag or from
+the file; an error names the flag (``--t-final``, ``--param m_c``) or the file, table and key
+(``run.toml: [plant] mass``).  The flags of a table's fields come from the schema too: a table
+declared there with ``kwargs=True`` (such as ``[simulation]``) gets one flag per field that has
+one, and its values are passed to :func:`dipc.simulate` by name.
 """
 
 from __future__ import annotations
 
-import math
-import tomllib
-from pathlib import Path
+import argparse
+import inspect
+import warnings
 from typing import Any
 
 import numpy as np
 
-from .common import CLIError, finite_float, parse_assignments, positive_float, positive_int
+from ..config import TABLES, ConfigError, Field, check_run_size, table_fields
+from ..config import load_config as _load_config_file
+from ..tables import STATE_NAMES
+from .common import CLIError, parse_assignments, path_arg
 
-__all__ = ["STATE_OPTS", "SIM_KEYS", "add_run_options", "load_config", "plant_from", "build_run"]
+__all__ = [
+    "STATE_OPTS",
+    "SIM_KEYS",
+    "add_run_options",
+    "load_config",
+    "plant_from",
+    "build_run",
+    "flag_type",
+    "controller_from",
+]
 
-STATE_OPTS = (
-    ("x0", "x0"),
-    ("x0_dot", "x0-dot"),
-    ("phi1", "phi1"),
-    ("phi1_dot", "phi1-dot"),
-    ("phi2", "phi2"),
-    ("phi2_dot", "phi2-dot"),
-)
-SIM_KEYS = {"t_final", "dt", "substeps", "u_max", "track_limit", "method", *[k for k, _ in STATE_OPTS]}
+#: (state name, flag without ``--``) of the initial-state options.
+STATE_OPTS = tuple((k, k.replace("_", "-")) for k in STATE_NAMES)
+#: The keys of ``[simulation]``.
+SIM_KEYS = frozenset(table_fields("simulation"))
+#: The run-size settings and their ``[simulation]`` keys.
+_SIZE_KEYS = ("t_final", "dt", "substeps", "record_every")
+
+
+def flag_type(field: Field):
+    """An argparse ``type=`` that checks a flag's text with the field's schema."""
+
+    def parse(text: str):
+        try:
+            return field.parse(text, where=field.flag)
+        except ConfigError as exc:
+            # argparse prefixes "argument --flag:"; keep the schema's words without repeating the flag
+            raise argparse.ArgumentTypeError(str(exc).removeprefix(f"{field.flag}: ")) from None
+
+    parse.__name__ = field.kind
+    return parse
+
+
+def _field_help(f: Field) -> str:
+    default = "none" if f.default is None else f"{f.default:g}" if isinstance(f.default, float) else str(f.default)
+    unit = f" [{f.unit}]" if f.unit else ""
+    return f"{f.help}{unit}, {f.range_text()} (default {default})"
 
 
 def add_run_options(p) -> None:
@@ -60,97 +95,191 @@ def add_run_options(p) -> None:
         default=[],
         help="parameter of the controller's design model only (repeatable): plant/model mismatch",
     )
-    for key, opt in STATE_OPTS:
-        unit = "m" if key == "x0" else "m/s" if key == "x0_dot" else "rad" if key in ("phi1", "phi2") else "rad/s"
-        p.add_argument(
-            f"--{opt}", dest=key, type=finite_float, default=None, help=f"initial {key} [{unit}] (default 0)"
-        )
-    p.add_argument("--t-final", type=positive_float, default=None, help="horizon [s] (default 10)")
-    p.add_argument("--dt", type=positive_float, default=None, help="control period [s] (default 0.001)")
-    p.add_argument("--substeps", type=positive_int, default=None, help="RK4 steps per control period (default 1)")
-    p.add_argument("--u-max", type=positive_float, default=None, help="actuator saturation [N] (default none)")
-    p.add_argument("--track-limit", type=positive_float, default=None, help="cart track half-length [m] (default none)")
-    p.add_argument(
-        "--method", choices=("auto", "numpy", "compiled"), default=None, help="simulation path (default auto)"
-    )
+    for table in TABLES.values():
+        if not table.kwargs:
+            continue
+        for f in table.fields({}):
+            if f.flag is None:
+                continue
+            kw: dict[str, Any] = {"dest": f.name, "default": None, "help": _field_help(f)}
+            if f.choices:
+                kw["choices"] = f.choices
+            else:
+                kw["type"] = flag_type(f)
+            p.add_argument(f.flag, **kw)
     p.add_argument(
         "--config",
         metavar="FILE.toml",
+        type=path_arg("--config"),
         default=None,
-        help="TOML with [plant], [model], [controller] (name + parameters) and [simulation] tables; "
+        help="TOML with " + ", ".join(f"[{t}]" for t in TABLES) + " tables (README: Configuration files); "
         "command-line options override it",
     )
 
 
-def load_config(path: str) -> dict[str, Any]:
-    p = Path(path)
-    if not p.is_file():
-        raise CLIError(f"--config: no such file {path!r}")
+def load_config(path: str) -> dict[str, dict[str, Any]]:
+    """The validated tables of a ``--config`` file (errors name the file, the table and the key)."""
     try:
-        with p.open("rb") as fh:
-            data = tomllib.load(fh)
-    except tomllib.TOMLDecodeError as exc:
-        raise CLIError(f"--config: {path} is not valid TOML ({exc})") from None
-    unknown = sorted(set(data) - {"plant", "model", "controller", "simulation"})
-    if unknown:
-        raise CLIError(f"--config: unknown table(s) {', '.join(unknown)}; use plant, model, controller, simulation")
-    sim_unknown = sorted(set(data.get("simulation", {})) - SIM_KEYS)
-    if sim_unknown:
-        raise CLIError(
-            f"--config: unknown [simulation] key(s) {', '.join(sim_unknown)}; valid: {', '.join(sorted(SIM_KEYS))}"
-        )
-    return data
+        return _load_config_file(path, "--config")
+    except ConfigError as exc:
+        raise CLIError(str(exc)) from None
 
 
-def plant_from(base: dict[str, Any], overrides: dict[str, str], option: str):
+class _Source:
+    """Where the values of one run come from: the config file's tables and the command line."""
+
+    def __init__(self, args) -> None:
+        self.args = args
+        self.file = args.config
+        self.cfg = load_config(args.config) if args.config is not None else {}
+
+    def table(self, name: str) -> dict[str, Any]:
+        return self.cfg.get(name, {})
+
+    def where(self, table: str, key: str) -> str:
+        return f"{self.file}: [{table}] {key}"
+
+
+def plant_from(base: dict[str, Any], overrides: dict[str, str], option: str, base_where: str | None = None):
+    """:class:`dipc.DIPCParams` from ``base`` values and ``NAME=VALUE`` texts of ``option``; an
+    error names ``option`` and the parameter (or ``base_where`` when only the base is at fault)."""
     from ..params import FIELD_NAMES, DIPCParams
 
+    fields = table_fields("plant")
     values: dict[str, Any] = dict(base)
     for key, text in overrides.items():
-        if key not in FIELD_NAMES:
+        if key not in fields:
             raise CLIError(f"{option}: unknown plant parameter {key!r}; valid: {', '.join(FIELD_NAMES)}")
         try:
-            values[key] = float(text)
-        except ValueError:
-            raise CLIError(f"{option}: {key} must be a number, got {text!r}") from None
+            values[key] = fields[key].parse(text, where=f"{option} {key}")
+        except ConfigError as exc:
+            raise CLIError(str(exc)) from None
+    who = option if overrides or base_where is None else base_where
     try:
-        return DIPCParams.from_mapping(values, source=option)
-    except ValueError as exc:
-        raise CLIError(f"{option}: {exc}") from None
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)
+            return DIPCParams.from_mapping(values, source=who)
+    except (ValueError, ArithmeticError, RuntimeWarning) as exc:
+        raise CLIError(f"{who}: {exc}") from None
+
+
+def _design_model(plant, src: _Source):
+    """The controller's design model: the plant without its friction, then ``[model]``, then
+    ``--model-param``."""
+    model = src.table("model")
+    base = {**plant.without_friction().to_dict(), **model}
+    where = f"{src.file}: [model]" if model else None
+    return plant_from(base, parse_assignments(src.args.model_param, "--model-param"), "--model-param", where)
+
+
+def _controller_settings(name: str, src: _Source) -> tuple[dict[str, str], dict[str, str]]:
+    """The controller's ``--set``-style settings and where each came from."""
+    from ..controllers import CONTROLLERS
+
+    valid = {s.name for s in CONTROLLERS[name].specs}
+    settings: dict[str, str] = {}
+    origin: dict[str, str] = {}
+    for key, v in src.table("controller").items():
+        if key == "name":
+            continue
+        if key not in valid:
+            raise CLIError(
+                f"{src.where('controller', key)}: not a parameter of controller {name!r}; "
+                f"valid: {', '.join(sorted(valid)) or '(none)'}"
+            )
+        settings[key] = ",".join(repr(x) for x in v) if isinstance(v, tuple) else repr(v)
+        origin[key] = src.where("controller", key)
+    for key, text in parse_assignments(src.args.set, "--set").items():
+        settings[key] = text
+        origin[key] = f"--set {key}"
+    return settings, origin
+
+
+def _controller(src: _Source, model, model_who: str | None):
+    name = src.args.controller or src.table("controller").get("name", "none")
+    settings, origin = _controller_settings(name, src)
+    return controller_from(name, settings, origin, model, model_who or ("--set" if src.args.set else None))
+
+
+def controller_from(name: str, settings: dict[str, str], origin: dict[str, str], model, model_who: str | None):
+    """``make_controller(name, settings, model)`` with its errors (and numpy/scipy warnings) as a
+    CLIError naming the option they came from: ``origin[key]`` for a parameter's own error, else
+    ``model_who`` (the option that changed the design model), else ``--controller``."""
+    from ..controllers import make_controller
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)
+            return make_controller(name, settings, model)
+    except (ValueError, ArithmeticError, RuntimeWarning, np.linalg.LinAlgError) as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        key = next((k for k in origin if msg.startswith(f"{k} ") or f"{k!r}" in msg), None)
+        if key is not None:
+            raise CLIError(f"{origin[key]}: {msg}") from None
+        if "unknown parameter" in msg:
+            raise CLIError(f"--set: {msg}") from None
+        raise CLIError(f"{model_who or '--controller'}: {name} cannot be designed on this model: {msg}") from None
+
+
+def _model_who(src: _Source) -> str | None:
+    """The option that changed the design model, if any (blamed when a design fails)."""
+    a = src.args
+    if a.model_param:
+        return "--model-param"
+    if src.table("model"):
+        return f"{src.file}: [model]"
+    if a.param:
+        return "--param"
+    if src.table("plant"):
+        return f"{src.file}: [plant]"
+    return None
+
+
+def _table_values(src: _Source, name: str) -> tuple[dict[str, Any], dict[str, str], set[str]]:
+    """A kwargs table's values (flag over file over default), where each is set, which were given."""
+    values, labels, given = {}, {}, set()
+    file_values = src.table(name)
+    for f in TABLES[name].fields({}):
+        flag_value = getattr(src.args, f.name, None) if f.flag else None
+        if flag_value is not None:
+            values[f.name], labels[f.name] = flag_value, f.flag
+            given.add(f.name)
+        elif f.name in file_values:
+            values[f.name], labels[f.name] = file_values[f.name], src.where(name, f.name)
+            given.add(f.name)
+        else:
+            values[f.name], labels[f.name] = f.default, f.flag or src.where(name, f.name)
+    return values, labels, given
 
 
 def build_run(args) -> dict[str, Any]:
-    """Resolve config + options into the arguments of dipc.simulate (used by tests too)."""
-    from ..controllers import make_controller
-
-    cfg = load_config(args.config) if args.config else {}
-    plant = plant_from(cfg.get("plant", {}), parse_assignments(args.param, "--param"), "--param")
-    # the design model is the plant without its friction unless [model] / --model-param say otherwise
-    model_base = {**plant.without_friction().to_dict(), **cfg.get("model", {})}
-    model = plant_from(model_base, parse_assignments(args.model_param, "--model-param"), "--model-param")
-    ctrl_cfg = dict(cfg.get("controller", {}))
-    name = args.controller or ctrl_cfg.pop("name", "none")
-    ctrl_cfg.pop("name", None)
-    settings = {k: (",".join(str(x) for x in v) if isinstance(v, list) else str(v)) for k, v in ctrl_cfg.items()}
-    settings.update(parse_assignments(args.set, "--set"))
+    """Resolve config + options into the arguments of :func:`dipc.simulate` (used by tests too):
+    ``controller``, ``x0``, ``params`` and the ``[simulation]`` settings.  The run's size is
+    checked before anything is allocated (:func:`dipc.config.check_run_size`)."""
+    src = _Source(args)
+    plant_where = f"{src.file}: [plant]" if src.table("plant") else None
+    plant = plant_from(src.table("plant"), parse_assignments(args.param, "--param"), "--param", plant_where)
+    model = _design_model(plant, src)
+    controller = _controller(src, model, _model_who(src))
+    sim, labels, given = _table_values(src, "simulation")
+    x0 = np.array([sim.pop(k) for k in STATE_NAMES], dtype=np.float64)
     try:
-        controller = make_controller(name, settings, model)
-    except ValueError as exc:
-        raise CLIError(f"--set: {exc}") from None
-    sim = dict(cfg.get("simulation", {}))
-    x0 = []
-    for key, _ in STATE_OPTS:
-        v = getattr(args, key)
-        v = float(sim.get(key, 0.0)) if v is None else v
-        if not math.isfinite(v):
-            raise CLIError(f"initial {key} must be finite, got {v!r}")
-        x0.append(v)
-    opts = {}
-    for key in ("t_final", "dt", "substeps", "u_max", "track_limit", "method"):
-        v = getattr(args, key)
-        opts[key] = sim.get(key) if v is None else v
-    defaults = {"t_final": 10.0, "dt": 1e-3, "substeps": 1, "method": "auto"}
-    for k, d in defaults.items():
-        if opts[k] is None:
-            opts[k] = d
-    return {"controller": controller, "x0": np.array(x0), "params": plant, **opts}
+        check_run_size(*(sim[k] for k in _SIZE_KEYS), labels=labels, given=given)
+    except ConfigError as exc:
+        raise CLIError(str(exc)) from None
+    spec: dict[str, Any] = {"controller": controller, "x0": x0, "params": plant, **sim}
+    for name, table in TABLES.items():
+        if table.kwargs and name != "simulation":
+            spec.update(_table_values(src, name)[0])
+    _record_every(spec, labels["record_every"])
+    return spec
+
+
+def _record_every(spec: dict[str, Any], label: str) -> None:
+    """Pass ``record_every`` on only where it is not 1 (every run command calls ``simulate(**spec)``)."""
+    from ..simulate import simulate
+
+    if spec["record_every"] == 1:
+        del spec["record_every"]
+    elif "record_every" not in inspect.signature(simulate).parameters:
+        raise CLIError(f"{label}: this dipc.simulate does not take record_every yet")

@@ -8,7 +8,7 @@ import sys
 import time
 from pathlib import Path
 
-from .common import CLIError, nonnegative_int
+from .common import CLIError, check_path, nonnegative_int, path_arg
 
 
 def register(sub) -> None:
@@ -22,7 +22,11 @@ def register(sub) -> None:
         epilog="Example: dipc reproduce --out results   (a few seconds once the compile cache exists)",
     )
     p.add_argument(
-        "--out", default="results", metavar="DIR", help="output folder, created if missing (default results/)"
+        "--out",
+        default="results",
+        metavar="DIR",
+        type=path_arg("--out"),
+        help="output folder, created if missing (default results/)",
     )
     p.add_argument("--quick", action="store_true", help="short horizon and reduced case sets (for tests)")
     p.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the random disturbance (default 0)")
@@ -32,9 +36,7 @@ def register(sub) -> None:
 
 def check_out_dir(path: str) -> Path:
     """Validate ``--out`` before any work: create it; refuse a file or an unwritable place."""
-    p = Path(path)
-    if str(path).strip() == "":
-        raise CLIError("--out must not be empty")
+    p = Path(check_path(path, "--out"))
     if p.exists() and not p.is_dir():
         raise CLIError(f"--out: {str(p)!r} exists and is not a directory")
     try:

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 
 from .animate import add_animation_options, check_animation_output, write_animation
-from .common import check_output_path
+from .common import check_output_path, path_arg
 from .options import add_run_options, build_run
 
 
@@ -22,11 +22,23 @@ def register(sub) -> None:
     )
     add_run_options(p)
     p.add_argument(
-        "--output", "--out", dest="output", metavar="FILE", default=None, help="write the run to FILE (.json or .csv)"
+        "--output",
+        "--out",
+        dest="output",
+        metavar="FILE",
+        type=path_arg("--output"),
+        default=None,
+        help="write the run to FILE (.json or .csv)",
     )
-    p.add_argument("--plot", metavar="FILE.png", default=None, help="also save a plot of the run")
     p.add_argument(
-        "--animate", metavar="FILE", default=None, help="also draw the run as FILE.gif or FILE.mp4 (see dipc animate)"
+        "--plot", metavar="FILE.png", type=path_arg("--plot"), default=None, help="also save a plot of the run"
+    )
+    p.add_argument(
+        "--animate",
+        metavar="FILE",
+        type=path_arg("--animate"),
+        default=None,
+        help="also draw the run as FILE.gif or FILE.mp4 (see dipc animate)",
     )
     add_animation_options(p)
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
