@@ -88,8 +88,8 @@ def fraction_bars(names: Sequence[str], fractions, intervals, *, title: str):
     fig, axes = new_figure(1, 1, figsize=(1.6 * len(names) + 2.5, 3.6))
     ax = axes[0, 0]
     f = np.asarray(fractions)
-    lo = f - np.array([i[0] for i in intervals])
-    hi = np.array([i[1] for i in intervals]) - f
+    lo = np.maximum(0.0, f - np.array([i[0] for i in intervals]))
+    hi = np.maximum(0.0, np.array([i[1] for i in intervals]) - f)
     ax.bar(range(len(names)), f, yerr=[lo, hi], capsize=6, color="tab:blue", alpha=0.8)
     ax.set_xticks(range(len(names)), list(names))
     ax.set_ylim(0, 1.05)

@@ -103,8 +103,8 @@ def montecarlo_runset(
     plants = []
     for i in range(n):
         ch = {k: float(v[i]) for k, v in drawn.items() if k not in ("phi1", "phi2")}
-        ch["r1"] = base.r1 * ch["L1"] / base.L1
-        ch["r2"] = base.r2 * ch["L2"] / base.L2
+        ch["r1"] = base.r1 * (ch["L1"] / base.L1)
+        ch["r2"] = base.r2 * (ch["L2"] / base.L2)
         plants.append(base.replace(**ch))
     ctrls, names = named_controllers(controllers)
     k = len(ctrls)

@@ -177,3 +177,99 @@ def montecarlo_report(summary: dict, res) -> str:
     out.append(md_table(head, rows))
     out.append("Medians over the successful runs that settle (band 0.01 m / 0.01 rad, docs/metrics.md).")
     return "\n".join(out) + "\n"
+
+
+BENCH_OUTPUTS = ("benchmark.csv", "scores.csv", "scores.md", "benchmark_severity.png")
+
+
+def _score_rows(scores: dict, crits) -> tuple[list[str], list[list[str]], list[list[str]]]:
+    header = ["controller", "overall", *crits]
+    rows, crit_rows = [], []
+    for name, s in scores.items():
+        rows.append([name, f"{s['overall']:.3f}", *(f"{s['criteria'][c]['score']:.3f}" for c in crits)])
+        crit_rows.append(
+            [
+                name,
+                "",
+                *("" if s["criteria"][c]["critical"] is None else f"{s['criteria'][c]['critical']:.4g}" for c in crits),
+            ]
+        )
+    return header, rows, crit_rows
+
+
+def write_benchmark(d, res, *, options: dict, not_available: dict) -> dict:
+    """Write a benchmark result to ``d``; returns the summary."""
+    from . import figures
+
+    rs = res.runset
+    k = len(rs.names)
+    t = res.table
+    sev = np.array(t["severity"], dtype=float)
+    inputs = {
+        "criterion": np.tile(np.array(t["criterion"], dtype=object), k),
+        "level": np.tile(np.array(t["level"]), k),
+        "severity": np.tile(np.where(np.isinf(sev), np.nan, sev), k),
+        "rep": np.tile(np.array(t["rep"]), k),
+        "seed": np.tile(np.array(["" if s is None else str(s) for s in t["seed"]], dtype=object), k),
+    }
+    for p in ("m_c", "m_p1", "m_p2", "L1", "L2", "J1", "J2"):
+        inputs[p] = np.array([getattr(rs.plants[int(i)], p) for i in rs.plant])
+    inputs["u_max"] = np.where(rs.u_max >= 1e12, np.nan, rs.u_max)
+    inputs["phi1_0"] = rs.x0[:, STATE_NAMES.index("phi1")]
+    inputs["phi2_0"] = rs.x0[:, STATE_NAMES.index("phi2")]
+    header, rows = per_run_table(rs.names, rs.ctrl, inputs, res.results, res.success)
+    d.write_text("benchmark.csv", csv_text(header, rows))
+    scores = res.scores()
+    crits = list(res.criteria)
+    sh, srows, crows = _score_rows(scores, crits)
+    d.write_text("scores.csv", csv_text(sh, srows))
+    md = [
+        "Score (fraction, dfki rules; docs/robustness.md):",
+        "",
+        md_table(sh, srows),
+        "Critical severity (first level that does not pass; empty: every level passes):",
+        "",
+        md_table(sh, crows),
+    ]
+    d.write_text("scores.md", "\n".join(md))
+    curves = [
+        {
+            "name": c,
+            "unit": res.criteria[c].unit,
+            "levels": [x if np.isfinite(x) else 60.0 for x in res.criteria[c].levels]
+            if c == "saturation"
+            else list(res.criteria[c].levels),
+            "fraction": {n: scores[n]["criteria"][c]["fraction"] for n in rs.names},
+        }
+        for c in crits
+    ]
+    save_png(d, "benchmark_severity.png", figures.severity_curves(curves, rs.names))
+    summary = {
+        "options": options,
+        "criterion": res.criterion.to_dict(),
+        "criteria": {
+            c: {
+                "unit": v.unit,
+                "levels": [None if not np.isfinite(x) else x for x in v.levels],
+                "reps": v.reps,
+                "stochastic": v.stochastic,
+            }
+            for c, v in res.criteria.items()
+        },
+        "not_available": not_available,
+        "scores": scores,
+    }
+    d.write_text("summary.json", json_text(summary))
+    rep = [
+        "# Robustness benchmark",
+        "",
+        "Options: `summary.json` (`options`).",
+        "",
+        res.criterion.describe() + ".",
+        "",
+        *md,
+    ]
+    if not_available:
+        rep += ["", "Not in this benchmark yet:", ""] + [f"* {k}: {v}" for k, v in not_available.items()]
+    d.write_text("report.md", "\n".join(rep) + "\n")
+    return summary

@@ -87,32 +87,40 @@ def pulse_series(pulses: NDArray[np.float64], n: int, dt: float) -> NDArray[np.f
     return out
 
 
-def _slice(a, lo: int, hi: int):
-    return a[lo:hi] if isinstance(a, np.ndarray) and a.ndim >= 1 else a
+def _kernel_disturbances(rows) -> list[KernelDisturbance]:
+    return [KernelDisturbance(**dict(zip(DIST_NAMES, row.tolist()))) for row in rows]
 
 
-def _batch(rs: RunSet, kinds, packed, lo: int, hi: int) -> NDArray[np.float64]:
-    idx = rs.ctrl[lo:hi]
+def _batch(rs: RunSet, kinds, packed, idx: NDArray[np.int64], explicit: bool) -> NDArray[np.float64]:
+    """Runs ``idx`` in one engine call; ``explicit``: their pulse trains (plus any in-kernel terms,
+    as the samples the kernel would generate) as explicit force samples."""
     kw = {}
     n = int(round(rs.t_final / rs.dt))
-    if rs.disturbance is not None:
-        kw["disturbance"] = [KernelDisturbance(**dict(zip(DIST_NAMES, row.tolist()))) for row in rs.disturbance[lo:hi]]
-    elif rs.pulses is not None:
-        kw["disturbance"] = pulse_series(rs.pulses[lo:hi], n, rs.dt)
-    if rs.seeds is not None:
-        kw["seeds"] = rs.seeds[lo:hi]
-    pidx = rs.plant[lo:hi]
+    seeds = None if rs.seeds is None else rs.seeds[idx]
+    if explicit:
+        d = pulse_series(rs.pulses[idx], n, rs.dt)
+        if rs.disturbance is not None:
+            for j, kd in enumerate(_kernel_disturbances(rs.disturbance[idx])):
+                if np.any(kd.packed() != 0.0):
+                    d[j] += kd.series(rs.t_final, rs.dt, int(seeds[j]) if seeds is not None else 0)
+        kw["disturbance"] = d
+    elif rs.disturbance is not None:
+        kw["disturbance"] = _kernel_disturbances(rs.disturbance[idx])
+        if seeds is not None:
+            kw["seeds"] = seeds
+    pidx = rs.plant[idx]
     params = rs.plants[int(pidx[0])] if np.all(pidx == pidx[0]) else [rs.plants[int(i)] for i in pidx]
+    u_max = rs.u_max[idx] if isinstance(rs.u_max, np.ndarray) and rs.u_max.ndim else rs.u_max
     res = simulate_batch(
-        (kinds[idx], packed[idx]),
-        rs.x0[lo:hi],
+        (kinds[rs.ctrl[idx]], packed[rs.ctrl[idx]]),
+        rs.x0[idx],
         params=params,
         t_final=rs.t_final,
         dt=rs.dt,
         substeps=rs.substeps,
-        u_max=_slice(rs.u_max, lo, hi),
+        u_max=u_max,
         track_limit=rs.track_limit,
-        n_runs=hi - lo,
+        n_runs=idx.size,
         **kw,
     )
     cols = [res.code.astype(np.float64), res.t_fail, *res.x_final.T, *(res.metrics[m] for m in metric_names())]
@@ -120,10 +128,21 @@ def _batch(rs: RunSet, kinds, packed, lo: int, hi: int) -> NDArray[np.float64]:
 
 
 def run_chunk(rs: RunSet, lo: int, hi: int) -> NDArray[np.float64]:
-    """Run ``rs[lo:hi]``: an array ``(hi - lo, len(RESULT_COLUMNS))``."""
+    """Run ``rs[lo:hi]``: an array ``(hi - lo, len(RESULT_COLUMNS))``.
+
+    Runs with a pulse train go through the engine with explicit force samples, at most
+    :data:`PULSE_BATCH` per call; the others with in-kernel disturbances, all in one call.  Each
+    run's numbers do not depend on the grouping."""
     if not 0 <= lo < hi <= len(rs):
         raise ValueError(f"chunk [{lo}, {hi}) outside the run set of {len(rs)} runs")
     kinds, packed = stack_controllers(rs.controllers)
-    step = PULSE_BATCH if rs.pulses is not None else hi - lo
-    parts = [_batch(rs, kinds, packed, a, min(hi, a + step)) for a in range(lo, hi, step)]
-    return np.ascontiguousarray(np.vstack(parts))
+    idx = np.arange(lo, hi)
+    pulsed = np.zeros(idx.size, bool) if rs.pulses is None else np.any(rs.pulses[lo:hi, :, 2] != 0.0, axis=1)
+    out = np.empty((idx.size, len(RESULT_COLUMNS)))
+    if np.any(~pulsed):
+        out[~pulsed] = _batch(rs, kinds, packed, idx[~pulsed], False)
+    where = np.nonzero(pulsed)[0]
+    for a in range(0, where.size, PULSE_BATCH):
+        w = where[a : a + PULSE_BATCH]
+        out[w] = _batch(rs, kinds, packed, idx[w], True)
+    return out

@@ -1,0 +1,289 @@
+"""The scored robustness benchmark, in the spirit of the dfki double-pendulum benchmark.
+
+Every criterion sweeps one effect over 21 severities, from nominal (level 0) to severe; every
+controller runs the same runs from the same base initial state (default the paper's) on the same
+plant, and keeps its nominal design model.
+
+=================  =========================================================  ==========  =====
+criterion          severity levels (21)                                        runs/level  kind
+=================  =========================================================  ==========  =====
+``m_c`` ... ``J2``  ratio r = 10^(i/20) (1 to 10): the plant's parameter times   2           det.
+                    r and times 1/r (a level succeeds when both runs do)
+``force-noise``     white Gaussian force noise, std 0 to 100 N per 1-ms sample   10          stoch.
+``saturation``      actuator limit u_max: none, then 40 N down to 2 N            1           det.
+                    (geometric, 19 steps)
+``perturbation``    three force pulses of height A U(0.5, 1) (random sign),      10          stoch.
+                    width U(0.05, 0.1) s, one at a uniform time in each third of
+                    [1 s, t_final / 2] (half the run is left to settle);
+                    A from 0 to 500 N (:data:`PULSE_MAX`)
+``initial-angle``   (phi1, phi2) = a (cos t, sin t), t ~ U(0, 2 pi), the rest    10          stoch.
+                    of the state at 0; a from 0 to 0.8 rad
+=================  =========================================================  ==========  =====
+
+Scores (as dfki): a deterministic criterion scores the fraction of its runs that succeed; a
+stochastic one the fraction of its levels at which more than half of the 10 repetitions
+succeed.  Overall: the mean over the criteria.  The critical severity of a criterion is the
+severity of its first level that does not pass (every level below it passes); ``None`` when
+every level passes.
+
+Seeds: repetition ``r`` of level ``i`` of criterion number ``c`` uses
+``SeedSequence([seed, c, i, r]).generate_state(1, uint64)[0]`` for every random draw of that run
+(noise samples, pulse times and heights, the initial direction); the per-run CSV records it.
+
+The effects of hardware that the batch engine does not model yet (plant friction, actuator lag,
+measurement noise, measurement delay) are listed in :data:`NOT_AVAILABLE` and left out.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..params import DIPCParams
+from ..tables import STATE_INDEX, paper_x0
+from .output import named_controllers, success_of
+from .runner import DEFAULT_CHUNK, execute
+from .runset import DIST_NAMES, RunSet
+from .success import DEFAULT_SWEEP_T_FINAL, Success
+
+__all__ = [
+    "CRITERIA",
+    "QUICK_CRITERIA",
+    "NOT_AVAILABLE",
+    "Criterion",
+    "benchmark_runset",
+    "benchmark",
+    "benchmark_scores",
+    "BenchmarkResult",
+    "LEVELS",
+]
+
+LEVELS = 21
+REPS = 10
+#: Top of the perturbation criterion's pulse height [N].
+PULSE_MAX = 500.0
+MISMATCH = ("m_c", "m_p1", "m_p2", "L1", "L2", "J1", "J2")
+#: Effects of the issue not in the benchmark yet, and why.
+NOT_AVAILABLE: dict[str, str] = {
+    "friction": "the batch engine does not model plant friction yet",
+    "actuator-lag": "the batch engine does not model actuator lag (Realism.tau_u) yet",
+    "measurement-noise": "the batch engine does not model sensor noise (Realism.noise_std) yet",
+    "measurement-delay": "the batch engine does not model measurement delay (Realism.delay) yet",
+}
+
+
+@dataclass(frozen=True)
+class Criterion:
+    name: str
+    unit: str
+    levels: tuple[float, ...]
+    reps: int
+    stochastic: bool
+    description: str
+
+
+def _criteria(levels: int, reps: int) -> dict[str, Criterion]:
+    i = np.arange(levels) / (levels - 1)
+    out = {}
+    for p in MISMATCH:
+        out[p] = Criterion(p, f"plant {p} / model {p} (and its inverse)", tuple(10.0**i), 2, False, f"{p} mismatch")
+    out["force-noise"] = Criterion(
+        "force-noise", "force noise std [N]", tuple(100.0 * i), reps, True, "white force noise"
+    )
+    sat = [math.inf] + [40.0 * (2.0 / 40.0) ** (k / (levels - 2)) for k in range(levels - 1)]
+    out["saturation"] = Criterion("saturation", "u_max [N] (first: none)", tuple(sat), 1, False, "actuator saturation")
+    out["perturbation"] = Criterion(
+        "perturbation", "pulse height A [N]", tuple(PULSE_MAX * i), reps, True, "3 force pulses"
+    )
+    out["initial-angle"] = Criterion(
+        "initial-angle", "initial |(phi1, phi2)| [rad]", tuple(0.8 * i), reps, True, "initial angles"
+    )
+    return out
+
+
+#: The criteria of the full benchmark (21 levels, 10 repetitions of the stochastic ones).
+CRITERIA: dict[str, Criterion] = _criteria(LEVELS, REPS)
+#: ``--quick``: 6 levels over the same ranges, 3 repetitions (for CI; not the benchmark's numbers).
+QUICK_CRITERIA: dict[str, Criterion] = _criteria(6, 3)
+
+
+def _seed(seed: int, c: int, i: int, r: int) -> np.uint64:
+    return np.random.SeedSequence([int(seed), c, i, r]).generate_state(1, np.uint64)[0]
+
+
+def _cases(crit: Criterion, c_index: int, seed: int, base: DIPCParams, x_base, t_final: float):
+    """Yield ``(level, rep, seed or None, plant, x0, u_max, noise_std, pulses (3, 3))`` per run."""
+    zero_pulses = np.zeros((3, 3))
+    for li, level in enumerate(crit.levels):
+        for r in range(crit.reps):
+            s = _seed(seed, c_index, li, r) if crit.stochastic else None
+            plant, x0, u_max, noise, pulses = base, x_base, math.inf, 0.0, zero_pulses
+            if crit.name in MISMATCH:
+                f = level if r == 0 else 1.0 / level
+                ch = {crit.name: getattr(base, crit.name) * f}
+                if crit.name in ("L1", "L2"):
+                    rn = "r" + crit.name[1]
+                    ch[rn] = getattr(base, rn) * f
+                plant = base.replace(**ch)
+            elif crit.name == "force-noise":
+                noise = level
+            elif crit.name == "saturation":
+                u_max = level
+            elif crit.name == "perturbation":
+                rng = np.random.default_rng(s)
+                span = (t_final / 2.0 - 1.0) / 3.0
+                if span <= 0.1:
+                    raise ValueError(
+                        "--t-final: the perturbation criterion needs t_final > 2.6 s (pulses in [1 s, t_final / 2])"
+                    )
+                t_on = 1.0 + span * (np.arange(3) + rng.random(3))
+                width = 0.05 + 0.05 * rng.random(3)
+                height = level * (0.5 + 0.5 * rng.random(3)) * rng.choice([-1.0, 1.0], 3)
+                pulses = np.column_stack([t_on, width, height])
+            elif crit.name == "initial-angle":
+                th = 2.0 * math.pi * np.random.default_rng(s).random()
+                x0 = np.zeros(6)
+                x0[STATE_INDEX["phi1"]] = level * math.cos(th)
+                x0[STATE_INDEX["phi2"]] = level * math.sin(th)
+            yield li, r, s, plant, x0, u_max, noise, pulses
+
+
+def benchmark_runset(
+    controllers,
+    *,
+    criteria=None,
+    seed: int = 0,
+    x0=None,
+    params=None,
+    t_final: float = DEFAULT_SWEEP_T_FINAL,
+    u_max: float | None = None,
+    **settings,
+) -> tuple[RunSet, dict]:
+    """The run set (controller-major) and the per-case table (criterion, level, rep, seed, ...).
+
+    ``u_max`` (optional) limits the force of every run; the saturation criterion's levels then
+    apply below it (``min(u_max, level)``)."""
+    crits = dict(criteria or CRITERIA)
+    base = params or DIPCParams()
+    x_base = paper_x0() if x0 is None else np.asarray(x0, dtype=np.float64).reshape(6)
+    table = {k: [] for k in ("criterion", "level", "severity", "rep", "seed")}
+    plants, x0s, umax, dist, pulses = [], [], [], [], []
+    names_all = list(CRITERIA)
+    for cname, crit in crits.items():
+        c_index = names_all.index(cname) if cname in names_all else len(names_all)
+        for li, r, s, plant, x, u, noise, pl in _cases(crit, c_index, seed, base, x_base, t_final):
+            table["criterion"].append(cname)
+            table["level"].append(li)
+            table["severity"].append(crit.levels[li])
+            table["rep"].append(r)
+            table["seed"].append(None if s is None else int(s))
+            plants.append(plant)
+            x0s.append(x)
+            umax.append(u)
+            d = np.zeros(len(DIST_NAMES))
+            d[DIST_NAMES.index("noise_std")] = noise
+            dist.append(d)
+            pulses.append(pl)
+    n = len(plants)
+    ctrls, names = named_controllers(controllers)
+    k = len(ctrls)
+    umax_a = np.array(umax) if u_max is None else np.minimum(np.array(umax), float(u_max))
+    seeds = np.array([0 if s is None else s for s in table["seed"]], dtype=np.uint64)
+    rs = RunSet(
+        controllers=ctrls,
+        names=names,
+        ctrl=np.repeat(np.arange(k, dtype=np.int64), n),
+        x0=np.tile(np.array(x0s), (k, 1)),
+        plants=tuple(plants),
+        plant=np.tile(np.arange(n, dtype=np.int64), k),
+        t_final=t_final,
+        u_max=np.tile(np.where(np.isinf(umax_a), 1e12, umax_a), k),
+        disturbance=np.tile(np.array(dist), (k, 1)),
+        pulses=np.tile(np.array(pulses), (k, 1, 1)),
+        seeds=np.tile(seeds, k),
+        **settings,
+    )
+    return rs, table
+
+
+@dataclass(frozen=True, eq=False)
+class BenchmarkResult:
+    runset: RunSet
+    table: dict
+    criteria: dict
+    results: np.ndarray
+    success: np.ndarray
+    criterion: Success
+
+    @property
+    def cases(self) -> int:
+        return len(self.table["criterion"])
+
+    def scores(self) -> dict:
+        return benchmark_scores(self)
+
+
+def benchmark_scores(res: BenchmarkResult) -> dict:
+    """Per controller: per criterion the score, the pass flag and success fraction of each level,
+    the critical severity; and the overall score (mean over the criteria)."""
+    n = res.cases
+    crit_col = np.array(res.table["criterion"])
+    level_col = np.array(res.table["level"])
+    out = {}
+    for i, name in enumerate(res.runset.names):
+        ok = res.success[i * n : (i + 1) * n]
+        per = {}
+        for cname, crit in res.criteria.items():
+            m = crit_col == cname
+            frac = [float(ok[m & (level_col == li)].mean()) for li in range(len(crit.levels))]
+            if crit.stochastic:
+                passed = [f > 0.5 for f in frac]
+                score = float(np.mean(passed))
+            else:
+                passed = [f == 1.0 for f in frac]
+                score = float(ok[m].mean())
+            first_fail = next((li for li, p in enumerate(passed) if not p), None)
+            per[cname] = {
+                "score": score,
+                "fraction": frac,
+                "passed": passed,
+                "critical": None if first_fail is None else float(crit.levels[first_fail]),
+            }
+        overall = float(np.mean([c["score"] for c in per.values()]))
+        out[name] = {"overall": overall, "criteria": per}
+    return out
+
+
+def benchmark(
+    controllers,
+    *,
+    quick: bool = False,
+    criteria=None,
+    seed: int = 0,
+    x0=None,
+    params=None,
+    success: Success | None = None,
+    t_final: float = DEFAULT_SWEEP_T_FINAL,
+    out=None,
+    scheduler=None,
+    chunk_size: int = DEFAULT_CHUNK,
+    show_progress: bool = False,
+    **settings,
+) -> BenchmarkResult:
+    """Run the benchmark (``criteria``: names, default all of :data:`CRITERIA` or :data:`QUICK_CRITERIA`)."""
+    pool = QUICK_CRITERIA if quick else CRITERIA
+    names = list(pool) if criteria is None else list(criteria)
+    for c in names:
+        if c not in pool:
+            raise ValueError(f"--criteria: unknown criterion {c!r}; choose from {', '.join(pool)}")
+    crits = {c: pool[c] for c in names}
+    rs, table = benchmark_runset(
+        controllers, criteria=crits, seed=seed, x0=x0, params=params, t_final=t_final, **settings
+    )
+    results = execute(
+        rs, out=out, chunk_size=chunk_size, scheduler=scheduler, show_progress=show_progress, desc="benchmark"
+    )
+    crit = success or Success()
+    return BenchmarkResult(rs, table, crits, results, success_of(results, crit), crit)
