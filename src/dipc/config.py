@@ -80,6 +80,9 @@ def _toml_type(value: Any) -> str:
     return type(value).__name__
 
 
+_KINDS = {"float": "a number", "int": "an integer", "str": "a string", "vector": "a list"}
+
+
 @dataclass(frozen=True)
 class Field:
     """One setting: ``kind`` is ``"float"``, ``"int"``, ``"str"`` (with ``choices``) or
@@ -115,10 +118,14 @@ class Field:
             parts.append(f"{'<' if self.high_open else '<='} {self.high:g}")
         return " and ".join(parts) or "finite"
 
+    def __post_init__(self) -> None:
+        if self.kind not in _KINDS:
+            raise ValueError(f"Field {self.name}: kind must be one of {', '.join(_KINDS)}, got {self.kind!r}")
+        if self.kind == "vector" and self.length < 1:
+            raise ValueError(f"Field {self.name}: a vector needs a length >= 1")
+
     def type_text(self) -> str:
-        what = {"float": "a number", "int": "an integer", "str": "a string"}.get(self.kind)
-        if self.kind == "vector":
-            what = f"a list of {self.length} numbers"
+        what = f"a list of {self.length} numbers" if self.kind == "vector" else _KINDS[self.kind]
         return what + (f" [{self.unit}]" if self.unit else "")
 
     def describe(self) -> str:

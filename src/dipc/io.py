@@ -19,7 +19,7 @@ __all__ = ["atomic_write", "write_run", "run_to_json", "read_run_json", "RUN_COL
 RUN_COLUMNS: tuple[str, ...] = ("t", *STATE_NAMES, "u")
 
 
-def atomic_write(path: str | os.PathLike, write: Callable[[object], None], mode: str = "w") -> None:
+def atomic_write(path: str | os.PathLike, write: Callable[[Any], Any], mode: str = "w") -> None:
     """Write through a temporary file in the same directory, then rename: never a partial file."""
     p = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent if str(p.parent) else ".")

@@ -39,8 +39,6 @@ __all__ = [
 STATE_OPTS = tuple((k, k.replace("_", "-")) for k in STATE_NAMES)
 #: The keys of ``[simulation]``.
 SIM_KEYS = frozenset(table_fields("simulation"))
-#: The run-size settings and their ``[simulation]`` keys.
-_SIZE_KEYS = ("t_final", "dt", "substeps", "record_every")
 
 
 def flag_type(field: Field):
@@ -137,7 +135,7 @@ class _Source:
         return self.cfg.get(name, {})
 
     def where(self, table: str, key: str) -> str:
-        return f"{self.file}: [{table}] {key}"
+        return f"{self.file}: [{table}] {key}" if self.file is not None else f"[{table}] {key}"
 
 
 def plant_from(base: dict[str, Any], overrides: dict[str, str], option: str, base_where: str | None = None):
@@ -237,12 +235,14 @@ def _model_who(src: _Source) -> str | None:
 
 def _table_values(src: _Source, name: str) -> tuple[dict[str, Any], dict[str, str], set[str]]:
     """A kwargs table's values (flag over file over default), where each is set, which were given."""
-    values, labels, given = {}, {}, set()
+    values: dict[str, Any] = {}
+    labels: dict[str, str] = {}
+    given: set[str] = set()
     file_values = src.table(name)
     for f in TABLES[name].fields({}):
         flag_value = getattr(src.args, f.name, None) if f.flag else None
         if flag_value is not None:
-            values[f.name], labels[f.name] = flag_value, f.flag
+            values[f.name], labels[f.name] = flag_value, str(f.flag)
             given.add(f.name)
         elif f.name in file_values:
             values[f.name], labels[f.name] = file_values[f.name], src.where(name, f.name)
@@ -264,7 +264,7 @@ def build_run(args) -> dict[str, Any]:
     sim, labels, given = _table_values(src, "simulation")
     x0 = np.array([sim.pop(k) for k in STATE_NAMES], dtype=np.float64)
     try:
-        check_run_size(*(sim[k] for k in _SIZE_KEYS), labels=labels, given=given)
+        check_run_size(sim["t_final"], sim["dt"], sim["substeps"], sim["record_every"], labels=labels, given=given)
     except ConfigError as exc:
         raise CLIError(str(exc)) from None
     spec: dict[str, Any] = {"controller": controller, "x0": x0, "params": plant, **sim}

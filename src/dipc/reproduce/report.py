@@ -348,7 +348,6 @@ def _files(d: Doc, ctx: dict[str, Any]) -> None:
             "`fig*.png`: the figures above",
         ]
     )
-    return d
 
 
 SECTIONS = (_summary, _controllers, _nominal, _mass, _ic, _disturbance, _table2, _claims, _files)
