@@ -281,3 +281,35 @@ def test_fell_run_is_exit_0(tmp_path, capsys):
     out = tmp_path / "fall.json"
     assert main(["simulate", "--phi1", "0.1", "--t-final", "2", "--output", str(out)]) == 0
     assert "status=fell" in capsys.readouterr().out
+
+
+def test_a_table_built_into_one_simulate_argument(tmp_path, capsys):
+    """A table declared with kwarg= gets its flags and file keys, and its values become one object."""
+    import json
+
+    def build(values):
+        if values.get("bias", 0.0) > 5:
+            raise ValueError("bias must be at most 5")
+        return lambda t: values.get("bias", 0.0)
+
+    fields = (config.Field("bias", "float", "N", flag="--probe-bias", help="constant force"),)
+    config.register_table(config.Table.of("probe", "a test table", fields, kwarg="disturbance", build=build))
+    try:
+        out = tmp_path / "r.json"
+        assert main(["simulate", "--quiet", "--t-final", "0.01", "--probe-bias", "1.5", "--output", str(out)]) == 0
+        assert set(json.loads(out.read_text())["u"]) == {1.5}
+        one_error(["simulate", "--probe-bias", "9"], capsys, "--probe-bias", "at most 5")
+        cfg = toml(tmp_path, "[probe]\nbias = 9.0\n")
+        one_error(["simulate", "--config", cfg], capsys, "run.toml: [probe] bias", "at most 5")
+        one_error(["simulate", "--probe-bias", "x"], capsys, "--probe-bias")
+    finally:
+        del config.TABLES["probe"]
+
+
+def test_scalar_or_vector_field():
+    f = config.Field("noise", "vector", length=3, scalar_ok=True, low=0.0)
+    assert f.check(0.5, "w") == 0.5 and f.check([1, 2, 3], "w") == (1.0, 2.0, 3.0)
+    assert f.parse("0.1") == 0.1 and f.parse("1,2,3") == (1.0, 2.0, 3.0)
+    for bad in (True, [1, 2], -1.0, "x"):
+        with pytest.raises(config.ConfigError):
+            f.check(bad, "w")

@@ -86,7 +86,8 @@ _KINDS = {"float": "a number", "int": "an integer", "str": "a string", "vector":
 @dataclass(frozen=True)
 class Field:
     """One setting: ``kind`` is ``"float"``, ``"int"``, ``"str"`` (with ``choices``) or
-    ``"vector"`` (``length`` numbers, a TOML list or, on the command line, ``a,b,c``).
+    ``"vector"`` (``length`` numbers, a TOML list or, on the command line, ``a,b,c``; with
+    ``scalar_ok`` one number is accepted too and kept as a float).
 
     Range: ``low``/``high`` bounds, exclusive when ``low_open``/``high_open``; ``None``: unbounded
     (numbers are always finite).  ``flag``: the command-line option that sets it, if any.
@@ -106,6 +107,7 @@ class Field:
     flag: str | None = None
     help: str = ""
     nullable: bool = False
+    scalar_ok: bool = False
 
     # -- text for messages and --help --
     def range_text(self) -> str:
@@ -126,6 +128,8 @@ class Field:
 
     def type_text(self) -> str:
         what = f"a list of {self.length} numbers" if self.kind == "vector" else _KINDS[self.kind]
+        if self.kind == "vector" and self.scalar_ok:
+            what = f"a number or {what}"
         return what + (f" [{self.unit}]" if self.unit else "")
 
     def describe(self) -> str:
@@ -173,6 +177,12 @@ class Field:
             self._in_range(value, where, value)
             return value
         if self.kind == "vector":
+            if self.scalar_ok and not isinstance(value, (list, tuple)):
+                return Field(self.name, "float", self.unit, self.low, self.high, self.low_open, self.high_open).check(
+                    value, where
+                )
+            if isinstance(value, tuple):
+                value = list(value)
             if not isinstance(value, list) or len(value) != self.length:
                 raise self._bad(where, _toml_type(value))
             out = tuple(self._number(v, f"{where}[{i}]") for i, v in enumerate(value))
@@ -191,6 +201,8 @@ class Field:
             return self.check(s, where)
         if self.kind == "vector":
             parts = [p.strip() for p in s.replace(";", ",").split(",") if p.strip()]
+            if self.scalar_ok and len(parts) == 1:
+                return self.check(_parse_number(parts[0], self, where), where)
             return self.check([_parse_number(p, self, where) for p in parts], where)
         if self.kind == "int":
             try:
@@ -215,18 +227,38 @@ def _parse_number(s: str, field: Field, where: str) -> float:
 @dataclass(frozen=True)
 class Table:
     """One TOML table: its name, what it is for, and its fields (``fields(raw)`` may depend on the
-    table's own content, e.g. ``[controller]`` on its ``name``).  ``kwargs``: its values are
-    keyword arguments of :func:`dipc.simulate` (``dipc.cli.options.build_run`` passes them on)."""
+    table's own content, e.g. ``[controller]`` on its ``name``).
+
+    How the run commands use it (``dipc.cli.options``): with ``kwargs=True`` each field with a
+    ``flag`` becomes a command-line option and each value a keyword argument of
+    :func:`dipc.simulate` of the same name (``[simulation]``); with ``kwarg="name"`` the fields get
+    their flags too and the values set (flag or file) become one object ``build(values)`` passed as
+    ``simulate(name=...)`` (e.g. ``[realism]``: ``kwarg="realism", build=lambda v: Realism(**v)``).
+    """
 
     name: str
     doc: str
     fields: Callable[[Mapping[str, Any]], tuple[Field, ...]]
     kwargs: bool = False
+    kwarg: str | None = None
+    build: Callable[[dict[str, Any]], Any] | None = None
+
+    @property
+    def has_flags(self) -> bool:
+        return self.kwargs or self.kwarg is not None
 
     @classmethod
-    def of(cls, name: str, doc: str, fields: tuple[Field, ...], kwargs: bool = False) -> Table:
+    def of(
+        cls,
+        name: str,
+        doc: str,
+        fields: tuple[Field, ...],
+        kwargs: bool = False,
+        kwarg: str | None = None,
+        build: Callable[[dict[str, Any]], Any] | None = None,
+    ) -> Table:
         """A table with a fixed set of fields."""
-        return cls(name, doc, lambda _raw: fields, kwargs)
+        return cls(name, doc, lambda _raw: fields, kwargs, kwarg, build)
 
 
 TABLES: dict[str, Table] = {}

@@ -6,8 +6,9 @@ the keyword arguments of :func:`dipc.simulate`.
 Every value is checked by the schema of :mod:`dipc.config`, whether it comes from a flag or from
 the file; an error names the flag (``--t-final``, ``--param m_c``) or the file, table and key
 (``run.toml: [plant] mass``).  The flags of a table's fields come from the schema too: a table
-declared there with ``kwargs=True`` (such as ``[simulation]``) gets one flag per field that has
-one, and its values are passed to :func:`dipc.simulate` by name.
+declared there with ``kwargs=True`` (such as ``[simulation]``) or ``kwarg=...`` (such as a
+``[realism]`` table) gets one flag per field that has one, and its values are passed to
+:func:`dipc.simulate` (see :class:`dipc.config.Table`).
 """
 
 from __future__ import annotations
@@ -94,7 +95,7 @@ def add_run_options(p) -> None:
         help="parameter of the controller's design model only (repeatable): plant/model mismatch",
     )
     for table in TABLES.values():
-        if not table.kwargs:
+        if not table.has_flags:
             continue
         for f in table.fields({}):
             if f.flag is None:
@@ -271,8 +272,30 @@ def build_run(args) -> dict[str, Any]:
     for name, table in TABLES.items():
         if table.kwargs and name != "simulation":
             spec.update(_table_values(src, name)[0])
+        elif table.kwarg is not None:
+            _object_kwarg(spec, table, src)
     _record_every(spec, labels["record_every"])
     return spec
+
+
+def _object_kwarg(spec: dict[str, Any], table, src: _Source) -> None:
+    """``spec[table.kwarg] = table.build(values set)`` when any of the table's values is set; an
+    error names the flag or file key it mentions, else the table."""
+    from ..simulate import simulate
+
+    values, labels, given = _table_values(src, table.name)
+    if not given:
+        return
+    first = labels[sorted(given)[0]]
+    if table.kwarg not in inspect.signature(simulate).parameters:
+        raise CLIError(f"{first}: this dipc.simulate does not take {table.kwarg} yet")
+    chosen = {k: values[k] for k in given}
+    try:
+        spec[table.kwarg] = table.build(chosen) if table.build is not None else chosen
+    except ValueError as exc:
+        msg = str(exc).splitlines()[0]
+        key = next((k for k in sorted(given, key=len, reverse=True) if k in msg), None)
+        raise CLIError(f"{labels[key] if key else f'[{table.name}]'}: {msg}") from None
 
 
 def _record_every(spec: dict[str, Any], label: str) -> None:
