@@ -38,9 +38,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from . import engine
+from . import engine, kernels
 from .controllers.base import ControllerBase
 from .params import DIPCParams, check_finite, check_positive
+from .realism import Realism
 from .simulate import _check_settings
 
 __all__ = ["simulate_batch", "BatchResult", "KernelDisturbance", "derive_seeds", "stack_controllers", "STATUS_NAMES"]
@@ -258,17 +259,34 @@ def _controllers(controllers) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
     return stack_controllers(seq)
 
 
-def _plants(params) -> NDArray[np.float64]:
+def _plants(params) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+    """-> (packed rigid bodies (R, 10), friction (R, 6) or None when no plant has friction)."""
     if params is None:
         params = DIPCParams()
     if isinstance(params, DIPCParams):
-        return params.as_array()[None].copy()
+        params = [params]
     if isinstance(params, (list, tuple)) and params and all(isinstance(p, DIPCParams) for p in params):
-        return np.ascontiguousarray(np.stack([p.as_array() for p in params]))
+        P = np.ascontiguousarray(np.stack([p.as_array() for p in params]))
+        if not any(p.has_friction for p in params):
+            return P, None
+        return P, np.ascontiguousarray(np.array([p.friction() for p in params], dtype=np.float64))
     a = _per_run(params, "params", (10,))
     if np.any(a[:, :9] <= 0):
         raise ValueError("params: masses, lengths and inertias (columns 0-8 of DIPCParams.as_array) must be positive")
-    return a
+    return a, None
+
+
+def _realisms(realism, dt: float, substeps: int, n: int) -> tuple[NDArray[np.float64] | None, Any]:
+    """-> (packed realism (R, RL_LEN) or None when every run is ideal, what the settings record)."""
+    if realism is None:
+        return None, None
+    seq = [realism] if isinstance(realism, Realism) else realism
+    if not isinstance(seq, (list, tuple)) or not seq or not all(isinstance(r, Realism) for r in seq):
+        raise ValueError("realism must be None, a dipc.Realism or a sequence of N of them")
+    if all(r.is_ideal for r in seq):
+        return None, None
+    rps = np.ascontiguousarray(np.stack([r.packed(dt, substeps, n) for r in seq]))
+    return rps, (seq[0].to_dict() if len(seq) == 1 else "per-run")
 
 
 def _limit(v, name: str) -> NDArray[np.float64]:
@@ -326,6 +344,7 @@ def simulate_batch(
     progress: bool | Callable[[int, int], None] = False,
     chunk: int | None = None,
     lanes: int | None = None,
+    realism=None,
 ) -> BatchResult:
     """Run ``N`` closed loops on the compiled engine, in parallel.
 
@@ -371,7 +390,12 @@ def simulate_batch(
         Summaries only: runs advanced together in lock step, so that the step vectorises across
         runs; a lane whose run ends takes the next run (default :data:`dipc.engine.LANES` = 16);
         1 runs each trajectory on its own (the single-run engine).  The summaries are the same bit for bit; trajectories
-        (``summaries_only=False``) always run one by one.
+        (``summaries_only=False``) always run one by one, and so do runs with friction or realism
+        (the lanes do not hold them yet).
+    realism : Realism or sequence of N of them, optional
+        Actuator lag, delay, sensor noise, quantisation and velocity estimation of each run
+        (:class:`dipc.Realism`; shared or per run), exactly as in :func:`dipc.simulate`: run ``i``
+        equals ``dipc.simulate(..., realism=..., seed=seeds[i])``.  The metrics use the true state.
 
     Returns
     -------
@@ -389,7 +413,8 @@ def simulate_batch(
         raise ValueError(f"decimate ({decimate}) must divide the number of control periods ({n})")
     kinds, cps = _controllers(controllers)
     x0 = _per_run(x0s, "x0s", (6,))
-    P = _plants(params)
+    P, Fs = _plants(params)
+    rps, realism_record = _realisms(realism, float(dt), int(substeps), n)
     ds, dps = _disturbances(disturbance, n)
     u_maxs = _limit(u_max, "u_max")
     track_limits = _limit(track_limit, "track_limit")
@@ -405,11 +430,14 @@ def simulate_batch(
         "controllers (packed)": cps.shape[0],
         "x0s": x0.shape[0],
         "params": P.shape[0],
+        "realism": 1 if rps is None else rps.shape[0],
         "disturbance": max(ds.shape[0], dps.shape[0]),
         "u_max": u_maxs.shape[0],
         "track_limit": track_limits.shape[0],
     }
     noisy = bool(np.any(dps[:, engine.DIST_FIELDS.index("noise_std")] != 0.0)) if dps.shape[1] else False
+    sl_noise = slice(kernels.RL_NOISE, kernels.RL_NOISE + 6)
+    noisy = noisy or (rps is not None and bool(np.any(rps[:, sl_noise] != 0.0)))
     seeds_a = None
     if seeds is not None:
         seeds_a = np.atleast_1d(np.asarray(seeds))
@@ -431,7 +459,7 @@ def simulate_batch(
         if seed is not None:
             seeds_a = derive_seeds(seed, N)
         elif noisy:
-            raise ValueError("seed (or seeds) is required for a disturbance with noise_std > 0")
+            raise ValueError("seed (or seeds) is required for a disturbance or realism with noise_std > 0")
         else:
             seeds_a = np.zeros(1, dtype=np.uint64)
     if seeds_a.shape[0] not in (1, N):
@@ -494,6 +522,8 @@ def simulate_batch(
                 sl(us, lo, hi),
                 summ[lo:hi],
                 lanes=int(lanes),
+                Fs=None if Fs is None else sl(Fs, lo, hi),
+                rps=None if rps is None else sl(rps, lo, hi),
             )
             if bar is not None:
                 bar.update(hi - lo)
@@ -518,8 +548,10 @@ def simulate_batch(
         "bands": bands_a.tolist(),
         "threads": threads,
         "runs": N,
-        "lanes": int(lanes) if summaries_only else 1,
+        "lanes": int(lanes) if summaries_only and Fs is None and rps is None else 1,
     }
+    if realism_record is not None:
+        settings["realism"] = realism_record
     return BatchResult(
         code=code,
         k_last=k_last,

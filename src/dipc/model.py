@@ -6,7 +6,7 @@ upward vertical, positive when the pendulum leans towards +x (the direction of p
 motion and of positive force ``u``).  See ``docs/model.md`` for the convention table.
 
 Every entry of D, C and G comes from :mod:`dipc.kernels` and the friction from
-:mod:`dipc.friction`, the single definitions shared with the compiled engine; this module
+:mod:`dipc.kernels.friction`, the single definitions shared with the compiled engine; this module
 assembles the matrices and solves with :func:`numpy.linalg.solve`.
 """
 
@@ -15,7 +15,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from . import friction, kernels
+from . import kernels
+from .kernels import friction
 from .params import COULOMB_V0, COULOMB_W, DIPCParams
 
 __all__ = [
@@ -85,7 +86,7 @@ def friction_vector(x, params: DIPCParams) -> FloatArray:
     """Generalized friction forces ``Q_f = (Q0, Q1, Q2)`` at the state ``x``, shape (3,) [N, N m, N m].
 
     ``Q_f = (-F0, T2 - T1, -T2)`` with ``F0`` the cart's friction, ``T1`` joint 1's on ``phi1_dot``
-    and ``T2`` joint 2's on ``phi2_dot - phi1_dot`` (:func:`dipc.friction.friction_forces`,
+    and ``T2`` joint 2's on ``phi2_dot - phi1_dot`` (:func:`dipc.kernels.friction.friction_forces`,
     ``docs/model.md`` section 6).  Zero for the paper's frictionless plant.
     """
     x = np.asarray(x, dtype=np.float64)
@@ -179,7 +180,7 @@ def power_input(x, u: float) -> float:
 
 
 def dissipated_power(x, params: DIPCParams) -> float:
-    """Power taken out by friction, ``-Q_f . q_dot >= 0`` [W] (:func:`dipc.friction.dissipated_power`)."""
+    """Power taken out by friction, ``-Q_f . q_dot >= 0`` [W] (:func:`dipc.kernels.friction.dissipated_power`)."""
     x = np.asarray(x, dtype=np.float64)
     return float(friction.dissipated_power(x[1], x[3], x[5], params.friction()))
 

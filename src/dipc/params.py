@@ -197,7 +197,7 @@ class DIPCParams:
         return np.array([getattr(self, name) for name in FIELD_NAMES[:P_RIGID]], dtype=np.float64)
 
     def friction(self) -> tuple[float, float, float, float, float, float]:
-        """The friction coefficients ``(b0, b1, b2, cf0, cf1, cf2)`` (:func:`dipc.friction.friction_forces`)."""
+        """The friction coefficients ``(b0, b1, b2, cf0, cf1, cf2)`` (:func:`dipc.kernels.friction.friction_forces`)."""
         return (self.b0, self.b1, self.b2, self.cf0, self.cf1, self.cf2)
 
     def to_dict(self) -> dict[str, float]:

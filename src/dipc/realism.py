@@ -21,9 +21,13 @@ True
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, fields
 from typing import Any
 
+import numpy as np
+
+from .kernels import sensor as _rl
 from .params import check_positive
 
 __all__ = ["Realism", "REALISM_UNITS", "VELOCITY_MODES"]
@@ -154,6 +158,31 @@ class Realism:
         if n is not None and d > n:
             raise ValueError(f"Realism.delay ({self.delay} s = {d} periods) is longer than the run ({n} periods)")
         return int(d)
+
+    def packed(self, dt: float, substeps: int = 1, n: int | None = None) -> np.ndarray:
+        """The float64 vector of the layout ``RL_*`` of :mod:`dipc.kernels.sensor` for a run with
+        control period ``dt``, ``substeps`` RK4 steps per period and ``n`` periods (the delay is
+        checked against both, :meth:`delay_periods`)."""
+        rp = np.zeros(_rl.RL_LEN)
+        h = dt / substeps
+        rp[_rl.RL_TAU] = self.tau_u
+        rp[_rl.RL_DUMAX] = 0.0 if self.du_max is None else self.du_max
+        if self.tau_u > 0.0:
+            rp[_rl.RL_EH] = math.exp(-0.5 * h / self.tau_u)
+            rp[_rl.RL_EF] = math.exp(-h / self.tau_u)
+        rp[_rl.RL_DELAY] = self.delay_periods(dt, n)
+        noise = list(self.noise_std)
+        if self.velocity == "diff":  # the velocities come from the (noisy) positions
+            noise[1] = noise[3] = noise[5] = 0.0
+        rp[_rl.RL_NOISE : _rl.RL_NOISE + 6] = noise
+        rp[_rl.RL_QX] = 0.0 if self.quant_x0 is None else self.quant_x0
+        rp[_rl.RL_QPHI] = 0.0 if self.quant_phi is None else self.quant_phi
+        rp[_rl.RL_DIFF] = 1.0 if self.velocity == "diff" else 0.0
+        fc = self.velocity_cutoff
+        rp[_rl.RL_ALPHA] = 1.0 if fc is None else 1.0 - math.exp(-2.0 * math.pi * fc * dt)
+        rp[_rl.RL_ACT] = 1.0 if self.has_actuator else 0.0
+        rp[_rl.RL_SENSE] = 1.0 if self.has_sensor else 0.0
+        return rp
 
     # ---- records ----
     def to_dict(self) -> dict[str, Any]:

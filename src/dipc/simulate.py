@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 from . import kernels
 from .model import STATE_NAMES, as_state
 from .params import DIPCParams
+from .realism import Realism
 
 __all__ = [
     "SimResult",
@@ -80,6 +81,9 @@ class SimResult:
         ``track_limit``).
     seed : int or None
         Seed of the disturbance, if any.
+    y : ndarray, shape (N, 6), or None
+        With a :class:`dipc.Realism` sensor effect: the measurement the controller used at each
+        sample (delayed, noisy, quantised, estimated velocities); ``x`` stays the true state.
     """
 
     t: NDArray[np.float64]
@@ -95,6 +99,7 @@ class SimResult:
     settings: dict[str, Any]
     seed: int | None = None
     extra: dict[str, Any] = field(default_factory=dict)
+    y: NDArray[np.float64] | None = None
 
     @property
     def success(self) -> bool:
@@ -128,6 +133,9 @@ class SimResult:
         for i, name in enumerate(STATE_NAMES):
             out[name] = self.x[:, i].tolist()
         out["u"] = self.u.tolist()
+        if self.y is not None:  # the measurement the controller saw (realism), under new keys
+            for i, name in enumerate(STATE_NAMES):
+                out[f"measured_{name}"] = self.y[:, i].tolist()
         out["status"] = self.status
         out["metadata"] = self.metadata()
         return out
@@ -174,11 +182,6 @@ def _check_settings(t_final, dt, substeps, u_max, track_limit) -> int:
     return n
 
 
-def _rk4_step(x, u, P, h):
-    """One RK4 step (:func:`dipc.kernels.rk4_step`, shared with the engine) as an array."""
-    return np.array(kernels.rk4_step(x, u, P, h))
-
-
 def simulate(
     controller: Callable[[float, np.ndarray], float] | None,
     x0,
@@ -192,6 +195,7 @@ def simulate(
     track_limit: float | None = None,
     seed: int | None = None,
     method: str = "auto",
+    realism: Realism | None = None,
 ) -> SimResult:
     """Simulate the closed loop ``x_dot = F(x, u)`` under ``controller``.
 
@@ -216,11 +220,17 @@ def simulate(
     track_limit : float, optional
         The run ``fell`` when ``|x0|`` exceeds it [m].
     seed : int, optional
-        Recorded in the metadata (the seed that generated ``disturbance``).
+        Recorded in the metadata (the seed that generated ``disturbance``); with ``realism``
+        noise, the seed of the sensor noise (default 0; :mod:`dipc.kernels.sensor`).
     method : {"auto", "numpy", "compiled"}
         ``"numpy"``: the readable Python loop.  ``"compiled"``: :mod:`dipc.engine` (dipc
         controllers only).  ``"auto"``: compiled when the controller is one of dipc's and the
         engine is importable, else numpy.  Both give the same numbers (tested to 1e-12).
+    realism : Realism, optional
+        Actuator lag and slew limit, measurement delay, sensor noise, quantisation and velocity
+        estimation (``docs/realism.md``; default: none, the paper's ideal loop).  The controller
+        sees the measurement; ``x``, the metrics and the failure checks are the true state, and
+        ``u`` is the force applied at each sample.  The measurement is ``SimResult.y``.
 
     Returns
     -------
@@ -241,6 +251,13 @@ def simulate(
         raise ValueError(f"controller must be callable (t, x) -> u, got {type(controller).__name__}")
     if method not in ("auto", "numpy", "compiled"):
         raise ValueError(f"method must be 'auto', 'numpy' or 'compiled', got {method!r}")
+    if realism is not None and not isinstance(realism, Realism):
+        raise ValueError(f"realism must be a dipc.Realism, got {type(realism).__name__}")
+    if realism is not None:
+        realism.packed(dt, substeps, n)  # validates the delay against dt and the run
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    noise_seed = 0 if seed is None else int(seed)
     t = np.arange(n + 1) * dt
     d = sample_disturbance(disturbance, t[:-1])
     name, cparams = controller_info(controller)
@@ -252,6 +269,8 @@ def simulate(
         "u_max": u_max,
         "track_limit": track_limit,
     }
+    if realism is not None and not realism.is_ideal:
+        settings["realism"] = realism.to_dict()
 
     use_compiled = False
     if method != "numpy":
@@ -263,10 +282,14 @@ def simulate(
     if use_compiled:
         from . import engine
 
-        xs, us, ucs, code, n_ok = engine.simulate_one(controller, x, params, n, dt, substeps, d, u_max, track_limit)
+        xs, us, ucs, code, n_ok, ys = engine.simulate_one(
+            controller, x, params, n, dt, substeps, d, u_max, track_limit, realism, noise_seed
+        )
         settings["engine"] = "compiled"
     else:
-        xs, us, ucs, code, n_ok = _simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limit)
+        xs, us, ucs, code, n_ok, ys = _simulate_numpy(
+            controller, x, params, n, dt, substeps, d, u_max, track_limit, realism, noise_seed
+        )
         settings["engine"] = "numpy"
     status, message = _STATUS_OF_CODE[code]
     if code == 0:
@@ -286,6 +309,7 @@ def simulate(
         params=params,
         settings=settings,
         seed=seed,
+        y=None if ys is None else ys[:last],
     )
 
 
@@ -302,42 +326,103 @@ def _code(x, track_limit) -> int:
     return kernels.failure_code(x, -1.0 if track_limit is None else track_limit)
 
 
-def _simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limit):
-    """Reference Python loop. Returns ``(xs, u, u_cmd, code, k_last)``."""
+def _rk4_step(x, u, P, h):
+    """One RK4 step (:func:`dipc.kernels.rk4_step`, shared with the engine) as an array."""
+    return np.array(kernels.rk4_step(x, u, P, h))
+
+
+class _Loop:
+    """The non-ideal parts of the numpy loop (the same kernels, in the same order, as
+    :func:`dipc.engine.single.run_one`): the sensor with its delay buffer, and the actuator."""
+
+    def __init__(self, realism, x, n, dt, substeps, seed):
+        self.rp = realism.packed(dt, substeps, n)
+        self.act = self.rp[kernels.RL_ACT] != 0.0
+        self.sens = self.rp[kernels.RL_SENSE] != 0.0
+        self.nd = int(self.rp[kernels.RL_DELAY])
+        self.buf = np.empty((self.nd + 1, 6))
+        self.mem = kernels.sense_init(x)
+        self.dt = dt
+        with np.errstate(over="ignore"):  # SplitMix64's uint64 arithmetic wraps by design
+            self.sseed = kernels.sensor_seed(np.uint64(seed))
+        self.u_state = 0.0  # the applied force before the first command: at rest
+
+    def observe(self, k, x):
+        """What the controller sees at sample ``k``: the measurement of sample ``max(k - d, 0)``."""
+        if not self.sens:
+            return x
+        with np.errstate(over="ignore"):
+            y, self.mem = kernels.sense(x, k, self.dt, self.rp, self.sseed, self.mem)
+        self.buf[k % (self.nd + 1)] = y
+        return self.buf[max(k - self.nd, 0) % (self.nd + 1)].copy()
+
+    def forces(self, ucmd, h):
+        """The applied force at the stage times ``0, h/2, h`` of one RK4 step (and the state after)."""
+        rp = self.rp
+        u1 = self.u_state
+        u2 = kernels.actuator_at(u1, ucmd, 0.5 * h, rp[kernels.RL_TAU], rp[kernels.RL_DUMAX], rp[kernels.RL_EH])
+        u4 = kernels.actuator_at(u1, ucmd, h, rp[kernels.RL_TAU], rp[kernels.RL_DUMAX], rp[kernels.RL_EF])
+        self.u_state = u4
+        return u1, u2, u4
+
+
+def _simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limit, realism=None, seed=0):
+    """Reference Python loop. Returns ``(xs, u, u_cmd, code, k_last, y)`` (``y``: the measured
+    states the controller saw, or None without a sensor effect)."""
     P = params.as_array()
+    F = params.friction() if params.has_friction else None
+    real = None if realism is None or realism.is_ideal else _Loop(realism, x, n, dt, substeps, seed)
+    act = real is not None and real.act
     xs = np.empty((n + 1, 6))
     us = np.empty(n + 1)
     ucs = np.empty(n + 1)
+    ys = np.full((n + 1, 6), np.nan) if real is not None and real.sens else None
     xs[0] = x
     h = dt / substeps
     code = _code(x, track_limit)
     if code:
         us[0] = ucs[0] = 0.0
-        return xs, us, ucs, code, 0
+        return xs, us, ucs, code, 0, ys
+    umax = -1.0 if u_max is None else u_max
     for k in range(n):
         tk = k * dt
-        uc = 0.0 if controller is None else float(controller(tk, x.copy()))
-        ua = kernels.saturate(uc, -1.0 if u_max is None else u_max) + d[k]
+        y = x if real is None else real.observe(k, x)
+        if ys is not None:
+            ys[k] = y
+        uc = 0.0 if controller is None else float(controller(tk, y.copy()))
+        ucmd = kernels.saturate(uc, umax)
+        if act:  # the force lags the command; the disturbance adds to the applied force
+            dist = 0.0 + d[k]
+            ua = real.u_state + dist
+        else:
+            ua = ucmd + d[k]
         ucs[k] = uc
         us[k] = ua
         if not math.isfinite(ua):
             xs[k + 1] = np.nan
             us[k + 1] = ua
             ucs[k + 1] = uc
-            return xs, us, ucs, 3, k + 1
+            return xs, us, ucs, 3, k + 1, ys
         for _ in range(substeps):
-            x = _rk4_step(x, ua, P, h)
+            if act:
+                u1, u2, u4 = real.forces(ucmd, h)
+                x = np.array(kernels.rk4_step3(x, u1 + dist, u2 + dist, u4 + dist, P, F, h))
+            else:
+                x = np.array(kernels.rk4_step3(x, ua, ua, ua, P, F, h))
         xs[k + 1] = x
         code = _code(x, track_limit)
         if code:
             us[k + 1] = ua
             ucs[k + 1] = uc
-            return xs, us, ucs, code, k + 1
-    uc = 0.0 if controller is None else float(controller(n * dt, x.copy()))
-    ua = kernels.saturate(uc, -1.0 if u_max is None else u_max)
+            return xs, us, ucs, code, k + 1, ys
+    y = x if real is None else real.observe(n, x)
+    if ys is not None:
+        ys[n] = y
+    uc = 0.0 if controller is None else float(controller(n * dt, y.copy()))
+    ua = real.u_state if act else kernels.saturate(uc, umax)
     ucs[n] = uc
     us[n] = ua + (d[-1] if n > 0 else 0.0)
-    return xs, us, ucs, 0, n
+    return xs, us, ucs, 0, n, ys
 
 
 def simulate_reference(

@@ -62,6 +62,9 @@ class ControllerBase:
     name: ClassVar[str] = "none"
     kind: ClassVar[int] = kernels.KIND_NONE
     description: ClassVar[str] = "no control: u = 0"
+    #: Whether the law's kernel uses a design model with friction (the model-based laws' f(x) is
+    #: the rigid body's, so they refuse one rather than silently ignore it).
+    model_friction: ClassVar[bool] = True
     specs: ClassVar[tuple[ParamSpec, ...]] = ()
 
     model: DIPCParams = field(default_factory=DIPCParams)
@@ -70,6 +73,11 @@ class ControllerBase:
     def __post_init__(self) -> None:
         if not isinstance(self.model, DIPCParams):
             raise ValueError(f"{self.name}: model must be a DIPCParams, got {type(self.model).__name__}")
+        if self.model.has_friction and not self.model_friction:
+            raise ValueError(
+                f"{self.name}: its law's model f(x) has no friction; design it on a friction-free model "
+                "(the plant keeps its friction)"
+            )
         self._validate()
         packed = np.ascontiguousarray(self._pack(), dtype=np.float64)
         packed.setflags(write=False)

@@ -47,6 +47,7 @@ class DBSMC(ControllerBase):
     name: ClassVar[str] = "dbsmc"
     kind: ClassVar[int] = kernels.KIND_DBSMC
     description: ClassVar[str] = "Decoupled backstepping sliding-mode control, paper eq. (10)-(25)"
+    model_friction: ClassVar[bool] = False
     specs: ClassVar[tuple[ParamSpec, ...]] = (
         ParamSpec("yd0", "m", "cart set point y_d0 (eq. 10)"),
         ParamSpec("yd1", "rad", "reference of phi1, y_d1 (eq. 10)"),

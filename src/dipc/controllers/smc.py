@@ -54,6 +54,7 @@ class SMC(ControllerBase):
     name: ClassVar[str] = "smc"
     kind: ClassVar[int] = kernels.KIND_SMC
     description: ClassVar[str] = "classical SMC: Ackermann surface, nonlinear equivalent control, boundary layer"
+    model_friction: ClassVar[bool] = False
     specs: ClassVar[tuple[ParamSpec, ...]] = (
         ParamSpec("poles", "1/s", "five real sliding poles (negative), Ackermann design", vector=5),
         ParamSpec("lam", "1/s", "linear reaching gain"),

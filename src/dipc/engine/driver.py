@@ -13,11 +13,19 @@ from .single import run_one
 __all__ = ["batch_runs", "run_batch"]
 
 
+@jit(inline="always")
+def _row(a, i):
+    return a[i] if a.shape[0] > 1 else a[0]
+
+
 @jit(parallel=True)
 def batch_runs(
-    count, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, dec, xs, us, summ
+    count, kinds, cps, x0s, Ps, Fs, rps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, dec, xs, us, summ
 ):
-    """Runs ``0 .. count-1`` in parallel; every per-run input has ``count`` rows or 1 (shared)."""
+    """Runs ``0 .. count-1`` in parallel; every per-run input has ``count`` rows or 1 (shared).
+
+    ``Fs``: the plants' friction ``(R, 6)`` or ``None``; ``rps``: the packed realism ``(R, RL_LEN)``
+    or ``None`` (numba prunes the ``None`` cases when it compiles)."""
     for ii in prange(count):
         i = np.int64(ii)
         z = np.int64(0)
@@ -32,26 +40,104 @@ def batch_runs(
         itl = i if track_limits.shape[0] > 1 else z
         ixs = i if xs.shape[0] > 1 else z
         ius = i if us.shape[0] > 1 else z
-        run_one(
-            kinds[ik],
-            cps[ic],
-            x0s[ix],
-            Ps[ip],
-            n,
-            dt,
-            substeps,
-            ds[idd],
-            dps[idp],
-            seeds[ise],
-            u_maxs[ium],
-            track_limits[itl],
-            bands,
-            dec,
-            xs[ixs],
-            us[ius],
-            np.empty(0),
-            summ[i],
-        )
+        if Fs is None:
+            if rps is None:
+                run_one(
+                    kinds[ik],
+                    cps[ic],
+                    x0s[ix],
+                    Ps[ip],
+                    None,
+                    None,
+                    n,
+                    dt,
+                    substeps,
+                    ds[idd],
+                    dps[idp],
+                    seeds[ise],
+                    u_maxs[ium],
+                    track_limits[itl],
+                    bands,
+                    dec,
+                    xs[ixs],
+                    us[ius],
+                    np.empty(0),
+                    np.empty((0, 6)),
+                    summ[i],
+                )
+            else:
+                run_one(
+                    kinds[ik],
+                    cps[ic],
+                    x0s[ix],
+                    Ps[ip],
+                    None,
+                    _row(rps, i),
+                    n,
+                    dt,
+                    substeps,
+                    ds[idd],
+                    dps[idp],
+                    seeds[ise],
+                    u_maxs[ium],
+                    track_limits[itl],
+                    bands,
+                    dec,
+                    xs[ixs],
+                    us[ius],
+                    np.empty(0),
+                    np.empty((0, 6)),
+                    summ[i],
+                )
+        else:
+            if rps is None:
+                run_one(
+                    kinds[ik],
+                    cps[ic],
+                    x0s[ix],
+                    Ps[ip],
+                    _row(Fs, i),
+                    None,
+                    n,
+                    dt,
+                    substeps,
+                    ds[idd],
+                    dps[idp],
+                    seeds[ise],
+                    u_maxs[ium],
+                    track_limits[itl],
+                    bands,
+                    dec,
+                    xs[ixs],
+                    us[ius],
+                    np.empty(0),
+                    np.empty((0, 6)),
+                    summ[i],
+                )
+            else:
+                run_one(
+                    kinds[ik],
+                    cps[ic],
+                    x0s[ix],
+                    Ps[ip],
+                    _row(Fs, i),
+                    _row(rps, i),
+                    n,
+                    dt,
+                    substeps,
+                    ds[idd],
+                    dps[idp],
+                    seeds[ise],
+                    u_maxs[ium],
+                    track_limits[itl],
+                    bands,
+                    dec,
+                    xs[ixs],
+                    us[ius],
+                    np.empty(0),
+                    np.empty((0, 6)),
+                    summ[i],
+                )
     return count
 
 
@@ -77,6 +163,8 @@ def run_batch(
     chunksize: int = 4,
     lanes: int = LANES,
     queue: int | None = None,
+    Fs=None,
+    rps=None,
 ):
     """Low-level parallel batch (validated, C-contiguous inputs; see :func:`dipc.batch.simulate_batch`).
 
@@ -86,9 +174,10 @@ def run_batch(
     at a time.
     Otherwise each run is :func:`run_one`, ``chunksize`` runs handed to a thread at a time (dynamic
     scheduling balances runs that fail early against runs that go to the end).  Both give the
-    same summaries bit for bit.
+    same summaries bit for bit.  ``Fs`` (friction, ``(R, 6)``) and ``rps`` (packed realism,
+    ``(R, RL_LEN)``) run one run at a time (the lanes do not hold them yet).
     """
-    if lanes >= 2 and xs.shape[1] == 0 and us.shape[1] == 0:
+    if lanes >= 2 and xs.shape[1] == 0 and us.shape[1] == 0 and Fs is None and rps is None:
         if queue is None:
             queue = max(lanes, min(64 * lanes, -(-count // (4 * numba.get_num_threads()))))
         args = (
@@ -126,6 +215,8 @@ def run_batch(
             cps,
             x0s,
             Ps,
+            Fs,
+            rps,
             n,
             dt,
             substeps,

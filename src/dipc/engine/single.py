@@ -1,7 +1,9 @@
 """The single-run driver: the zero-order-hold closed loop of one run, compiled.
 
 It mirrors :func:`dipc.simulate.simulate`'s numpy loop line for line and calls the same kernels,
-so the two agree to rounding (tested <= 1e-12, in practice bitwise).
+so the two agree to rounding (tested <= 1e-12, in practice bitwise), the realism of
+:class:`dipc.Realism` (actuator lag and slew limit, sensor noise, quantisation, differenced
+velocities, delay) and the plant's friction included.
 """
 
 from __future__ import annotations
@@ -53,19 +55,25 @@ def failure_code(x, track_limit):
 
 
 @jit()
-def run_one(kind, cp, x0, P, n, dt, substeps, d_row, dp, seed, u_max, track_limit, bands, dec, xs, us, ucs, summ):
-    """The ZOH closed loop of one run (semantics of ``dipc.simulate._simulate_numpy``).
+def run_one(
+    kind, cp, x0, P, F, rp, n, dt, substeps, d_row, dp, seed, u_max, track_limit, bands, dec, xs, us, ucs, ys, summ
+):
+    """The ZOH closed loop of one run (semantics of ``dipc.simulate``'s numpy loop).
 
+    ``F``: the plant's friction (``None`` or 6 coefficients); ``rp``: the packed
+    :class:`dipc.Realism` (``None``: the ideal loop).  Both are decided when numba compiles (it
+    prunes the ``is None`` branches), so the ideal loop is the code it always was.
     ``d_row``: explicit disturbance samples (length n, or 0 for none), added to the in-kernel
-    disturbance ``dp``.  Records every ``dec``-th sample into ``xs`` (rows, 6) / ``us`` / ``ucs``
-    where they have rows; fills ``summ`` (length :data:`NSUMMARY`, or 0 to skip the metrics).
-    Returns ``(code, k_last)``.
+    disturbance ``dp``.  Records every ``dec``-th sample into ``xs`` (rows, 6) / ``us`` / ``ucs`` /
+    ``ys`` (the measurement the controller used) where they have rows; fills ``summ`` (length
+    :data:`NSUMMARY`, or 0 to skip the metrics).  Returns ``(code, k_last)``.
     """
     h = dt / substeps
     x = (x0[0], x0[1], x0[2], x0[3], x0[4], x0[5])
     rec_x = xs.shape[0] > 0
     rec_u = us.shape[0] > 0
     rec_uc = ucs.shape[0] > 0
+    rec_y = ys.shape[0] > 0
     do_sum = summ.shape[0] > 0
     has_d = d_row.shape[0] > 0
     # metric accumulators of the signals x0, phi1, phi2 (states 0, 2, 4), see acc_update
@@ -76,6 +84,27 @@ def run_one(kind, cp, x0, P, n, dt, substeps, d_row, dp, seed, u_max, track_limi
     u_eff = 0.0
     u_tv = 0.0
     u_prev = 0.0
+    # the realism: actuator state, sensor memory, delay buffer (see dipc.kernels.actuator / .sensor)
+    act = False
+    sens = False
+    tau = 0.0
+    dmax = 0.0
+    eh = 0.0
+    ef = 0.0
+    u_state = 0.0  # the applied force before the first command: at rest
+    ucmd = 0.0
+    dist = 0.0
+    if rp is not None:
+        act = rp[kernels.RL_ACT] != 0.0
+        sens = rp[kernels.RL_SENSE] != 0.0
+        tau = rp[kernels.RL_TAU]
+        dmax = rp[kernels.RL_DUMAX]
+        eh = rp[kernels.RL_EH]
+        ef = rp[kernels.RL_EF]
+        nd = np.int64(rp[kernels.RL_DELAY])
+        buf = np.empty((nd + 1, 6))
+        mem = kernels.sense_init(x)
+        sseed = kernels.sensor_seed(seed)
 
     code = 0
     k_last = n
@@ -107,11 +136,35 @@ def run_one(kind, cp, x0, P, n, dt, substeps, d_row, dp, seed, u_max, track_limi
         c1 = math.cos(x[2])
         s2 = math.sin(x[4])
         c2 = math.cos(x[4])
-        uc = kernels.control_law_t(kind, cp, x, s1, c1, s2, c2)
+        if rp is None:
+            uc = kernels.control_law_t(kind, cp, x, s1, c1, s2, c2)
+        else:
+            if sens:  # the controller sees the measurement of sample max(k - d, 0)
+                y, mem = kernels.sense(x, k, dt, rp, sseed, mem)
+                slot = k % (nd + 1)
+                for i in range(6):
+                    buf[slot, i] = y[i]
+                r = max(k - nd, 0) % (nd + 1)
+                yd = (buf[r, 0], buf[r, 1], buf[r, 2], buf[r, 3], buf[r, 4], buf[r, 5])
+                uc = kernels.control_law(kind, cp, yd)
+            else:
+                yd = x
+                uc = kernels.control_law_t(kind, cp, x, s1, c1, s2, c2)
+            if rec_y and k % dec == 0:
+                for i in range(6):
+                    ys[k // dec, i] = yd[i]
         ua = kernels.saturate(uc, u_max)
-        if has_d:
-            ua += d_row[k]
-        ua += disturbance(dp, seed, k, dt)
+        if act:  # the force lags the (saturated) command; the disturbance adds to the applied force
+            ucmd = ua
+            dist = 0.0
+            if has_d:
+                dist += d_row[k]
+            dist += disturbance(dp, seed, k, dt)
+            ua = u_state + dist
+        else:
+            if has_d:
+                ua += d_row[k]
+            ua += disturbance(dp, seed, k, dt)
         if rec_u and k % dec == 0:
             us[k // dec] = ua
         if rec_uc and k % dec == 0:
@@ -121,14 +174,40 @@ def run_one(kind, cp, x0, P, n, dt, substeps, d_row, dp, seed, u_max, track_limi
         if not math.isfinite(ua):
             x = (np.nan, np.nan, np.nan, np.nan, np.nan, np.nan)
             continue  # recorded and measured as sample k+1, then fails (code 3)
-        x = kernels.rk4_step_t(x, ua, P, h, s1, c1, s2, c2)
-        for _ in range(substeps - 1):
-            x = rk4(x, ua, P, h)
+        if act:
+            for j in range(substeps):
+                u2 = kernels.actuator_at(u_state, ucmd, 0.5 * h, tau, dmax, eh)
+                u4 = kernels.actuator_at(u_state, ucmd, h, tau, dmax, ef)
+                if j == 0:
+                    x = kernels.rk4_step3_t(x, u_state + dist, u2 + dist, u4 + dist, P, F, h, s1, c1, s2, c2)
+                else:
+                    x = kernels.rk4_step3(x, u_state + dist, u2 + dist, u4 + dist, P, F, h)
+                u_state = u4
+        else:
+            x = kernels.rk4_step3_t(x, ua, ua, ua, P, F, h, s1, c1, s2, c2)
+            for _ in range(substeps - 1):
+                x = kernels.rk4_step3(x, ua, ua, ua, P, F, h)
 
     # ---- the entry at k_last: the held force on failure, the final command otherwise
     if code == 0:
-        uc = kernels.control_law(kind, cp, x)
+        if rp is None:
+            uc = kernels.control_law(kind, cp, x)
+        else:
+            yd = x
+            if sens:
+                y, mem = kernels.sense(x, n, dt, rp, sseed, mem)
+                slot = n % (nd + 1)
+                for i in range(6):
+                    buf[slot, i] = y[i]
+                r = max(n - nd, 0) % (nd + 1)
+                yd = (buf[r, 0], buf[r, 1], buf[r, 2], buf[r, 3], buf[r, 4], buf[r, 5])
+            uc = kernels.control_law(kind, cp, yd)
+            if rec_y and n % dec == 0:
+                for i in range(6):
+                    ys[n // dec, i] = yd[i]
         ua = kernels.saturate(uc, u_max)
+        if act:
+            ua = u_state
         if n > 0:
             if has_d:
                 ua += d_row[n - 1]
@@ -149,6 +228,10 @@ def run_one(kind, cp, x0, P, n, dt, substeps, d_row, dp, seed, u_max, track_limi
     if rec_uc:
         for r in range(first_unset, ucs.shape[0]):
             ucs[r] = np.nan
+    if rec_y:
+        for r in range(first_unset, ys.shape[0]):
+            for i in range(6):
+                ys[r, i] = np.nan
 
     if do_sum:
         write_summary(code, k_last, x, A0, A1, A2, u_peak, u_eff, u_tv, dt, summ)
@@ -159,23 +242,28 @@ _EMPTY1 = np.empty(0)
 _EMPTY2 = np.empty((0, 6))
 
 
-def simulate_one(controller, x0, params, n, dt, substeps, d, u_max, track_limit):
-    """Compiled counterpart of ``dipc.simulate._simulate_numpy`` (same arguments and returns)."""
+def simulate_one(controller, x0, params, n, dt, substeps, d, u_max, track_limit, realism=None, seed=0):
+    """Compiled counterpart of ``dipc.simulate``'s numpy loop (same arguments and returns, plus the
+    measured states ``ys`` (n+1, 6) when ``realism`` has a sensor effect, else ``None``)."""
     kind, cp = controller_spec(controller)
     xs = np.empty((n + 1, 6))
     us = np.empty(n + 1)
     ucs = np.empty(n + 1)
+    rp = None if realism is None or realism.is_ideal else realism.packed(dt, substeps, n)
+    ys = np.empty((n + 1, 6)) if rp is not None and realism.has_sensor else _EMPTY2
     args = (
         kind,
         cp,
         np.ascontiguousarray(x0, dtype=np.float64),
         params.as_array(),
+        params.friction() if params.has_friction else None,
+        rp,
         int(n),
         float(dt),
         int(substeps),
         np.ascontiguousarray(d, dtype=np.float64),
         _EMPTY1,
-        np.uint64(0),
+        np.uint64(seed),
         -1.0 if u_max is None else float(u_max),
         -1.0 if track_limit is None else float(track_limit),
         np.zeros(3),
@@ -183,8 +271,9 @@ def simulate_one(controller, x0, params, n, dt, substeps, d, u_max, track_limit)
         xs,
         us,
         ucs,
+        ys,
         _EMPTY1,
     )
     compile_inlined(run_one, args)
     code, k_last = run_one(*args)
-    return xs, us, ucs, int(code), int(k_last)
+    return xs, us, ucs, int(code), int(k_last), (ys if ys.shape[0] else None)

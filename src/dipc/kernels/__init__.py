@@ -20,14 +20,28 @@ cp : sequence of floats
     the controller classes' ``packed()`` method.
 
 Modules, by job: :mod:`~dipc.kernels.physics` (D, C, G, the affine form, ``F(x, u)``, the energy),
-:mod:`~dipc.kernels.integrator` (the RK4 step), :mod:`~dipc.kernels.checks` (the failure check,
+:mod:`~dipc.kernels.friction` (the friction's generalized forces),
+:mod:`~dipc.kernels.integrator` (the RK4 step), :mod:`~dipc.kernels.actuator` (the lag and slew limit
+of the force), :mod:`~dipc.kernels.noise` (the counter-based Gaussian generator),
+:mod:`~dipc.kernels.sensor` (what the controller sees), :mod:`~dipc.kernels.checks` (the failure check,
 saturation) and :mod:`~dipc.kernels.laws` (the control laws).  Every name is re-exported here.
 """
 
 from __future__ import annotations
 
+from .actuator import actuator_at
 from .checks import FALL_ANGLE, failure_code, saturate
-from .integrator import SHIFT_POLY_MAX, rk4_stages, rk4_step, rk4_step_t, shift_sincos_poly
+from .friction import coulomb, dissipated_power, friction_forces, friction_torques
+from .integrator import (
+    SHIFT_POLY_MAX,
+    rk4_stages,
+    rk4_stages3,
+    rk4_step,
+    rk4_step3,
+    rk4_step3_t,
+    rk4_step_t,
+    shift_sincos_poly,
+)
 from .laws import (
     CP_MAX,
     DB_C,
@@ -76,12 +90,14 @@ from .laws import (
     smc_law_t,
     switching,
 )
+from .noise import normal, normal_pair, splitmix64
 from .physics import (
     affine_terms,
     affine_terms_t,
     coriolis_entries,
     coriolis_entries_t,
     derivative,
+    derivative_f,
     derivative_t,
     eliminate,
     energy,
@@ -95,6 +111,27 @@ from .physics import (
     state_derivative,
     trig,
 )
+from .sensor import (
+    RL_ACT,
+    RL_ALPHA,
+    RL_DELAY,
+    RL_DIFF,
+    RL_DUMAX,
+    RL_EF,
+    RL_EH,
+    RL_LEN,
+    RL_NOISE,
+    RL_QPHI,
+    RL_QX,
+    RL_SENSE,
+    RL_TAU,
+    SENSOR_STREAM,
+    quantize,
+    sense,
+    sense_init,
+    sensor_noise,
+    sensor_seed,
+)
 
 __all__ = [
     "FALL_ANGLE",
@@ -102,8 +139,38 @@ __all__ = [
     "saturate",
     "SHIFT_POLY_MAX",
     "rk4_stages",
+    "rk4_stages3",
     "rk4_step",
     "rk4_step_t",
+    "rk4_step3",
+    "rk4_step3_t",
+    "actuator_at",
+    "normal",
+    "normal_pair",
+    "splitmix64",
+    "RL_ACT",
+    "RL_ALPHA",
+    "RL_DELAY",
+    "RL_DIFF",
+    "RL_DUMAX",
+    "RL_EF",
+    "RL_EH",
+    "RL_LEN",
+    "RL_NOISE",
+    "RL_QPHI",
+    "RL_QX",
+    "RL_SENSE",
+    "RL_TAU",
+    "SENSOR_STREAM",
+    "quantize",
+    "sense",
+    "sense_init",
+    "sensor_noise",
+    "sensor_seed",
+    "coulomb",
+    "dissipated_power",
+    "friction_forces",
+    "friction_torques",
     "shift_sincos_poly",
     "CP_MAX",
     "DB_C",
@@ -156,6 +223,7 @@ __all__ = [
     "coriolis_entries",
     "coriolis_entries_t",
     "derivative",
+    "derivative_f",
     "derivative_t",
     "eliminate",
     "energy",

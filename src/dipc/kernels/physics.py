@@ -3,6 +3,9 @@
 Plain Python that numba compiles (:func:`numba.extending.register_jitable`): the numpy path calls
 the Python source, the compiled engine inlines the same source.  ``P`` is the packed parameter
 vector of :meth:`dipc.DIPCParams.as_array`, indexed by the names ``P_*`` of :mod:`dipc.params`.
+``F`` is the plant's friction, ``None`` (none: the paper's plant) or the six coefficients of
+:meth:`dipc.DIPCParams.friction` (:mod:`dipc.kernels.friction`).  ``F is None`` is decided when numba
+compiles a function (it prunes the friction's branch), so the frictionless code is what it was.
 """
 
 from __future__ import annotations
@@ -10,6 +13,8 @@ from __future__ import annotations
 import math
 
 from numba.extending import register_jitable
+
+from .friction import friction_forces
 
 __all__ = [
     "rho_constants",
@@ -27,6 +32,7 @@ __all__ = [
     "affine_terms_t",
     "derivative_t",
     "derivative",
+    "derivative_f",
     "state_derivative",
     "energy",
 ]
@@ -177,19 +183,36 @@ def affine_terms_t(x, P, s1, c1, s2, c2, s12, c12):
 
 
 @register_jitable
-def derivative_t(x, u, P, s1, c1, s2, c2, s12, c12):
-    """``x_dot`` with the trigonometric functions given: one solve ``D q_ddot = b + H u``."""
+def derivative_t(x, u, P, s1, c1, s2, c2, s12, c12, F):
+    """``x_dot`` with the trigonometric functions given: one solve ``D q_ddot = b + H u + Q_f``
+    (``Q_f``: the friction's generalized forces, :func:`dipc.kernels.friction.friction_forces`;
+    none when ``F is None``)."""
     el = eliminate(x, P, s1, c1, s2, c2, s12, c12)
-    a0, a1, a2 = solve(el, el[9] + u, el[10], el[11])
+    h1 = el[9] + u
+    h2 = el[10]
+    h3 = el[11]
+    if F is not None:
+        q0, q1, q2 = friction_forces(x[1], x[3], x[5], F)
+        h1 += q0
+        h2 += q1
+        h3 += q2
+    a0, a1, a2 = solve(el, h1, h2, h3)
     return x[1], a0, x[3], a1, x[5], a2
 
 
 @register_jitable
 def derivative(x, u, P):
-    """``x_dot = F(x, u)`` (eq. 9, paper order) as a 6-tuple, from one solve
+    """``x_dot = F(x, u)`` (eq. 9, paper order) of the frictionless plant as a 6-tuple, from one solve
     ``D q_ddot = -C qd - G + H u`` (``x`` may be a tuple; the compiled engine keeps it in registers)."""
     s1, c1, s2, c2, s12, c12 = trig(x[2], x[4])
-    return derivative_t(x, u, P, s1, c1, s2, c2, s12, c12)
+    return derivative_t(x, u, P, s1, c1, s2, c2, s12, c12, None)
+
+
+@register_jitable
+def derivative_f(x, u, P, F):
+    """:func:`derivative` with the friction ``F`` (``None``: none)."""
+    s1, c1, s2, c2, s12, c12 = trig(x[2], x[4])
+    return derivative_t(x, u, P, s1, c1, s2, c2, s12, c12, F)
 
 
 @register_jitable

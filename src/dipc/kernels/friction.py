@@ -20,7 +20,7 @@ import math
 
 from numba.extending import register_jitable
 
-from .params import COULOMB_V0, COULOMB_W
+from ..params import COULOMB_V0, COULOMB_W
 
 __all__ = ["friction_torques", "friction_forces", "dissipated_power", "coulomb"]
 

@@ -1,0 +1,187 @@
+"""Realism in every path (numpy loop, compiled single run, batch): each effect off reproduces the
+ideal run exactly, a delay of d periods shifts what the controller sees by exactly d samples, the
+same seed gives the same noise everywhere, and each effect does what docs/realism.md says."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import dipc
+from dipc import Realism, kernels
+from dipc.batch import simulate_batch
+from dipc.tables import PAPER_X0
+
+X0 = np.array(PAPER_X0)
+FRICTION = {"b0": 0.5, "b1": 0.002, "b2": 0.002, "cf0": 0.3, "cf1": 0.001, "cf2": 0.001}
+ALL_ON = Realism(tau_u=0.005, du_max=2000.0, delay=0.002, noise_std=1e-4, velocity="diff", velocity_cutoff=100.0)
+
+
+def _same(a, b):
+    assert a.status == b.status
+    assert a.x.tobytes() == b.x.tobytes() and a.u.tobytes() == b.u.tobytes() and a.u_cmd.tobytes() == b.u_cmd.tobytes()
+
+
+@pytest.mark.parametrize("method", ["numpy", "compiled"])
+@pytest.mark.parametrize(
+    "realism",
+    [Realism(), Realism(tau_u=0.0), Realism(delay=0.0), Realism(noise_std=0.0), Realism(noise_std=[0.0] * 6)],
+)
+def test_effect_off_is_the_ideal_run(method, realism):
+    ideal = dipc.simulate(dipc.DBSMC(), X0, t_final=1.0, method=method)
+    run = dipc.simulate(dipc.DBSMC(), X0, t_final=1.0, method=method, realism=realism, seed=3)
+    _same(run, ideal)
+    assert run.y is None and "realism" not in run.settings
+    zero_friction = dipc.simulate(dipc.DBSMC(), X0, t_final=1.0, method=method, params=dipc.DIPCParams(b0=0.0))
+    _same(zero_friction, ideal)
+
+
+def test_pipeline_with_every_effect_zero_is_the_ideal_run():
+    """The realistic code path itself (the sensor stage and its delay buffer forced on, every
+    effect 0) computes the ideal run bit for bit (the actuator is tested on its exact solution)."""
+    from dipc import engine
+
+    ctrl = dipc.LQR()
+    ideal = dipc.simulate(ctrl, X0, t_final=1.0, method="compiled")
+    rp = Realism().packed(1e-3)
+    rp[kernels.RL_SENSE] = 1.0
+    n = 1000
+    kind, cp = engine.controller_spec(ctrl)
+    xs, us, ucs, ys = np.empty((n + 1, 6)), np.empty(n + 1), np.empty(n + 1), np.empty((n + 1, 6))
+    P = dipc.DIPCParams().as_array()
+    args = (kind, cp, X0, P, None, rp, n, 1e-3, 1, np.empty(0), np.empty(0), np.uint64(0), -1.0, -1.0)
+    engine.run_one(*args, np.zeros(3), 1, xs, us, ucs, ys, np.empty(0))
+    assert xs.tobytes() == ideal.x.tobytes() and us.tobytes() == ideal.u.tobytes()
+    assert ys.tobytes() == xs.tobytes()
+
+
+@pytest.mark.parametrize("d", [1, 3, 10])
+def test_delay_shifts_what_the_controller_sees(d):
+    for method in ("numpy", "compiled"):
+        run = dipc.simulate(dipc.LQR(), X0, t_final=0.5, method=method, realism=Realism(delay=d * 1e-3))
+        assert run.status == "ok"
+        k = np.arange(run.t.size)
+        assert np.array_equal(run.y, run.x[np.maximum(k - d, 0)])  # the first d+1 samples see x_0
+        ctrl = dipc.LQR()
+        assert all(run.u_cmd[i] == ctrl(0.0, run.y[i]) for i in (0, d, d + 5, run.t.size - 1))
+
+
+@pytest.mark.parametrize("realism", [ALL_ON, Realism(noise_std=[1e-3, 1e-2, 1e-3, 1e-2, 1e-3, 1e-2])])
+def test_same_seed_same_noise_on_every_path(realism):
+    p = dipc.DIPCParams(**FRICTION)
+    seeds = dipc.batch.derive_seeds(11, 3)
+    runs = {}
+    for method in ("numpy", "compiled"):
+        runs[method] = [
+            dipc.simulate(dipc.DBSMC(), X0, params=p, t_final=0.5, realism=realism, seed=int(s), method=method)
+            for s in seeds
+        ]
+    for a, b in zip(runs["numpy"], runs["compiled"]):
+        _same(a, b)
+        assert a.y.tobytes() == b.y.tobytes()
+    assert runs["compiled"][0].y.tobytes() != runs["compiled"][1].y.tobytes()  # different seeds differ
+    batch = simulate_batch(dipc.DBSMC(), np.tile(X0, (3, 1)), params=p, t_final=0.5, realism=realism, seed=11)
+    for i, r in enumerate(runs["compiled"]):
+        assert batch.x_final[i].tobytes() == r.x[-1].tobytes()
+    per_run = simulate_batch(
+        dipc.DBSMC(), np.tile(X0, (3, 1)), params=p, t_final=0.5, realism=[realism, Realism(), realism], seed=11
+    )
+    assert per_run.x_final[0].tobytes() == batch.x_final[0].tobytes()
+    ideal = dipc.simulate(dipc.DBSMC(), X0, params=p, t_final=0.5)
+    assert per_run.x_final[1].tobytes() == ideal.x[-1].tobytes()
+
+
+def test_noise_statistics_and_components():
+    std = np.array([1e-3, 2e-3, 3e-3, 4e-3, 5e-3, 6e-3])
+    run = dipc.simulate(dipc.LQR(), X0, t_final=10.0, realism=Realism(noise_std=std), seed=5)
+    e = run.y - run.x
+    np.testing.assert_allclose(e.std(axis=0), std, rtol=0.03)
+    assert np.all(np.abs(e.mean(axis=0)) < 4 * std / np.sqrt(e.shape[0]))
+    c = np.corrcoef(e.T)
+    assert np.max(np.abs(c - np.eye(6))) < 0.05
+    with np.errstate(over="ignore"):
+        rp = Realism(noise_std=std).packed(1e-3)
+        ss = kernels.sensor_seed(np.uint64(5))
+        assert np.allclose(e[7], kernels.sensor_noise(ss, 7, rp), rtol=1e-9, atol=1e-15)
+
+
+def test_quantisation_and_differenced_velocities():
+    q0, qp = 1e-4, 2 * np.pi / 4096
+    run = dipc.simulate(dipc.DBSMC(), X0, t_final=2.0, realism=Realism(quant_x0=q0, quant_phi=qp, velocity="diff"))
+    assert run.status == "ok"
+    for col, q in ((0, q0), (2, qp), (4, qp)):
+        assert np.allclose(run.y[:, col] / q, np.round(run.y[:, col] / q), atol=1e-6)
+        assert np.max(np.abs(run.y[:, col] - run.x[:, col])) <= 0.5 * q * (1 + 1e-9)
+        v = np.diff(run.y[:, col]) / 1e-3
+        np.testing.assert_allclose(run.y[1:, col + 1], v, rtol=1e-12, atol=1e-9)
+    assert np.array_equal(run.y[0, [1, 3, 5]], X0[[1, 3, 5]])
+    # the low-pass: v_k = v_{k-1} + a (raw - v_{k-1}), a = 1 - exp(-2 pi fc dt)
+    fc = 50.0
+    filt = dipc.simulate(dipc.DBSMC(), X0, t_final=0.3, realism=Realism(velocity="diff", velocity_cutoff=fc))
+    a = 1 - np.exp(-2 * np.pi * fc * 1e-3)
+    raw = np.diff(filt.y[:, 2]) / 1e-3
+    np.testing.assert_allclose(filt.y[1:, 3], filt.y[:-1, 3] + a * (raw - filt.y[:-1, 3]), rtol=1e-12, atol=1e-12)
+
+
+def test_actuator_lag_and_slew_limit_exact():
+    """A constant command: the applied force is the exact first-order response, the slew limit a ramp."""
+
+    def push(_t, _x):
+        return 2.0
+
+    tau = 0.02
+    run = dipc.simulate(push, np.zeros(6), t_final=0.1, realism=Realism(tau_u=tau), method="numpy")
+    t = run.t
+    np.testing.assert_allclose(run.u, 2.0 * (1.0 - np.exp(-t / tau)), rtol=0, atol=1e-14)
+    ramp = dipc.simulate(push, np.zeros(6), t_final=0.1, realism=Realism(du_max=50.0), method="numpy")
+    np.testing.assert_allclose(ramp.u, np.minimum(50.0 * t, 2.0), atol=1e-14)
+    both = dipc.simulate(push, np.zeros(6), t_final=0.2, realism=Realism(tau_u=tau, du_max=50.0), method="numpy")
+    assert np.all(np.diff(both.u) <= 50.0 * 1e-3 * (1 + 1e-12))  # never faster than the slew limit
+    assert np.all(np.diff(both.u) >= 0) and both.u[-1] == pytest.approx(2.0, abs=1e-3)
+    # the lagged force drives the plant: the momentum conjugate to x0 (x0 is cyclic) gains the
+    # impulse of the applied force, integral of 2 (1 - exp(-t / tau))
+    run = dipc.simulate(push, np.zeros(6), t_final=0.1, realism=Realism(tau_u=tau), substeps=4, method="numpy")
+    impulse = 2.0 * (0.1 - tau * (1 - np.exp(-0.1 / tau)))
+    x = run.x[-1]
+    p = dipc.mass_matrix(x[2], x[4], dipc.DIPCParams())[0] @ x[[1, 3, 5]]
+    assert p == pytest.approx(impulse, rel=1e-9)
+
+
+def test_viscous_friction_run_agrees_with_dop853():
+    p = dipc.DIPCParams(b0=0.8, b1=0.005, b2=0.004)
+    ctrl = dipc.LQR()
+    run = dipc.simulate(ctrl, X0, params=p, t_final=1.0)
+    _, xr = dipc.simulate_reference(ctrl, X0, params=p, t_final=1.0)
+    assert np.max(np.abs(run.x - xr)) < 1e-8
+    assert np.max(np.abs(run.x - dipc.simulate(ctrl, X0, t_final=1.0).x)) > 1e-4  # the friction matters
+
+
+@pytest.mark.parametrize("method", ["numpy", "compiled"])
+def test_friction_dissipates_along_rk4_runs(method):
+    """u = 0, friction at the top of the documented range, 1 ms RK4: the energy never rises (stable)."""
+    top = {"b0": 5.0, "b1": 0.05, "b2": 0.05, "cf0": 10.0, "cf1": 0.05, "cf2": 0.05}
+    for fr in (FRICTION, top, {"cf2": 0.05}, {"cf0": 10.0}):
+        p = dipc.DIPCParams(**fr)
+        x0 = np.array([0.0, 1.0, 1.0, -3.0, -1.0, 4.0])
+        run = dipc.simulate(None, x0, params=p, t_final=2.0, method=method)
+        E = np.array([dipc.energy(x, p) for x in run.x[: run.t.size]])
+        assert np.all(np.diff(E) <= 1e-9), (fr, np.max(np.diff(E)))
+
+
+def test_bad_realism_arguments():
+    with pytest.raises(ValueError, match=r"Realism\.delay.*whole number"):
+        dipc.simulate(dipc.LQR(), X0, t_final=0.1, realism=Realism(delay=0.0015))
+    with pytest.raises(ValueError, match=r"Realism\.delay.*longer than the run"):
+        dipc.simulate(dipc.LQR(), X0, t_final=0.01, realism=Realism(delay=0.02))
+    with pytest.raises(ValueError, match="realism"):
+        dipc.simulate(dipc.LQR(), X0, t_final=0.1, realism={"tau_u": 0.1})
+    with pytest.raises(ValueError, match="seed"):
+        simulate_batch(dipc.LQR(), X0, t_final=0.1, realism=Realism(noise_std=1e-3))
+
+
+def test_metadata_and_json_record_the_realism():
+    run = dipc.simulate(dipc.LQR(), X0, t_final=0.1, realism=ALL_ON, seed=2)
+    meta = run.metadata()
+    assert meta["integration"]["realism"] == ALL_ON.to_dict() and meta["seed"] == 2
+    doc = run.to_dict()
+    assert doc["phi1"] == run.x[:, 2].tolist() and doc["measured_phi1"] == run.y[:, 2].tolist()
