@@ -198,9 +198,13 @@ def _compare(args: argparse.Namespace) -> int:
     src = Path(args.compare)
     if not src.is_dir():
         raise CLIError(f"--compare: {args.compare!r} is not a directory")
-    path = write_comparison(
-        src, out, progress=not args.no_progress, command=f"dipc tune --compare {args.compare} --out {args.out}"
-    )
+    command = f"dipc tune --compare {args.compare} --out {args.out}"
+    if args.scenarios != 50:
+        command += f" --scenarios {args.scenarios}"
+    t_final = 10.0 if args.t_final is None else args.t_final
+    if args.t_final is not None:
+        command += f" --t-final {t_final:g}"
+    path = write_comparison(src, out, command=command, scenarios=args.scenarios, t_final=t_final)
     if not args.quiet:
         print(f"tuned vs tuned -> {path}", file=sys.stdout)
     return 0
