@@ -31,8 +31,9 @@ def test_comparison_report_has_every_controller_twice(tmp_path):
     text = path.read_text()
     for name in ("dbsmc", "lqr", "smc"):
         for which in ("default", "tuned"):
-            assert text.count(f"| {name}/{which} |") == 3  # Table 2, cost and ROA tables
+            assert text.count(f"| {name}/{which} |") == 4  # Table 2, cost, ROA and benchmark tables
     assert "paper, dbsmc" in text and "test record" in text and "`cmd`" in text
+    assert "## Benchmark score" in text and "## Region of attraction" in text
 
 
 def test_load_controller_round_trips_best_toml(tmp_path):

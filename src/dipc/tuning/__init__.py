@@ -6,7 +6,8 @@
 * :mod:`.problem`: a tuning problem and its evaluation (one population = one batch call);
 * :mod:`.cmaes`: the CMA-ES loop with history and resume;
 * :mod:`.report`: a tuning run's ``report.md`` and cost curve;
-* :mod:`.compare`: the tuned-against-tuned comparison (``docs/tuned-vs-tuned.md``).
+* :mod:`.files`: history.csv, best.toml, tune.json;
+* :mod:`.compare`, :mod:`.compare_md`: the tuned-against-tuned comparison (``docs/tuned-vs-tuned.md``).
 """
 
 from __future__ import annotations

@@ -8,7 +8,9 @@ Measures, all recomputed from runs on every call (nothing measured is stored):
   and NRMSE of x0, phi1, phi2 (eq. 26-27) with IAE and the range beside them, and whether the run
   completed;
 * the tuning cost over the tuning scenario set (in sample) and over a held-out set drawn with
-  another scenario seed (out of sample), with the number of failed runs.
+  another scenario seed (out of sample), with the number of failed runs;
+* the region-of-attraction area in the ``(phi1, phi2)`` plane (:func:`dipc.sweeps.roa_grid`) and
+  the scored robustness benchmark (:func:`dipc.sweeps.benchmark.benchmark`).
 """
 
 from __future__ import annotations
@@ -23,9 +25,9 @@ from ..analysis.metrics import force_metrics, iae, nmae, nrmse, truncate
 from ..controllers import ControllerBase, make_controller
 from ..params import DIPCParams
 from ..reproduce.studies import Config
-from ..reproduce.table2 import METHODS, PAPER_TABLE2
 from ..simulate import simulate
 from ..tables import SIGNALS, STATE_INDEX, paper_x0
+from .compare_md import LABELS, Measured, markdown
 from .costs import Cost
 from .files import write_text
 from .problem import Problem, evaluate
@@ -38,7 +40,6 @@ __all__ = ["load_controller", "write_comparison", "table2_measures", "HELD_OUT_S
 HELD_OUT_SEED = 1
 #: Points per axis of the ROA grid.
 ROA_GRID = 41
-_LABELS = {"dbsmc": "DB-SMC", "lqr": "LQR", "smc": "SMC"}
 
 
 def load_controller(path: str | Path) -> tuple[ControllerBase, dict[str, Any]]:
@@ -87,7 +88,7 @@ def response_figure(t2: dict[str, dict[str, Any]], path: Path) -> None:
         r = m["result"]
         style = {"color": colors[name], "ls": "-" if which == "tuned" else "--", "lw": 1.2}
         for ax, y in zip(axes, [r.x[:, STATE_INDEX[s]] for s in SIGNALS] + [r.u]):
-            ax.plot(r.t, y, label=f"{_LABELS[name]} {which}", **style)
+            ax.plot(r.t, y, label=f"{LABELS[name]} {which}", **style)
     for ax, label in zip(axes, ("x0 [m]", "phi1 [rad]", "phi2 [rad]", "u [N]")):
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
@@ -123,8 +124,12 @@ def roa_areas(controllers: dict[str, ControllerBase], shape: int) -> dict[str, t
     }
 
 
-def _f(v: float, spec: str = "%.4g") -> str:
-    return spec % v if np.isfinite(v) else "—"
+def benchmark_scores_of(controllers: dict[str, ControllerBase], quick: bool = False) -> dict[str, dict]:
+    """The scored robustness benchmark (:func:`dipc.sweeps.benchmark.benchmark`, as ``dipc benchmark``;
+    ``quick``: its short version): per controller ``{"overall": score, "criteria": {name: {"score", ...}}}``."""
+    from ..sweeps.benchmark import benchmark
+
+    return benchmark(controllers, quick=quick).scores()
 
 
 def write_comparison(
@@ -162,124 +167,25 @@ def write_comparison(
     ins = _cost_row(every, cost, 0, n, t_final)
     outs = _cost_row(every, cost, HELD_OUT_SEED, n, t_final)
     roa = roa_areas(every, roa_grid_n)
+    bench = benchmark_scores_of(every, quick=quick)
     out_dir.mkdir(parents=True, exist_ok=True)
     response_figure(t2, out_dir / "tuned-vs-tuned.png")
     path = out_dir / "tuned-vs-tuned.md"
-    write_text(path, _markdown(t2, ins, outs, roa, roa_grid_n, tuned, records, cfg, cost, n, t_final, command))
+    m = Measured(
+        table2=t2,
+        in_sample=ins,
+        held_out=outs,
+        roa=roa,
+        bench=bench,
+        tuned=tuned,
+        records=records,
+        cfg=cfg,
+        cost=cost,
+        scenarios=n,
+        t_final=t_final,
+        held_out_seed=HELD_OUT_SEED,
+        roa_n=roa_grid_n,
+        command=command,
+    )
+    write_text(path, markdown(m))
     return path
-
-
-def _reading(ins, outs, roa) -> list[str]:
-    """Sentences generated from the numbers (nothing typed in)."""
-
-    def order(d, i=0):
-        return " < ".join(_LABELS[n] for n in sorted(TUNABLE, key=lambda n: d[f"{n}/tuned"][i]))
-
-    out = []
-    for n in TUNABLE:
-        a, b = ins[f"{n}/default"][0], ins[f"{n}/tuned"][0]
-        c, d = outs[f"{n}/default"][0], outs[f"{n}/tuned"][0]
-        ra, rb = roa[f"{n}/default"][0], roa[f"{n}/tuned"][0]
-        out.append(
-            f"- {_LABELS[n]}: tuning changes the in-sample cost by a factor {b / a:.3g} and the held-out cost by "
-            f"{d / c:.3g}; the ROA area goes from {ra:.3f} to {rb:.3f} rad^2 ({'larger' if rb > ra else 'smaller'})."
-        )
-    out.append(f"- Tuned against tuned, cost in sample: {order(ins)}; held out: {order(outs)} (lowest first).")
-    out.append(f"- ROA area of the tuned laws, largest first: {' > '.join(reversed(order(roa).split(' < ')))}.")
-    return out
-
-
-def _markdown(
-    t2, ins, outs, roa, roa_n, tuned, records, cfg: Config, cost: Cost, n: int, t_final: float, command: str
-) -> str:
-    keys = list(t2)
-    lines = [
-        "# Tuned against tuned: DB-SMC, LQR and SMC, default and tuned\n",
-        f"Regenerate: `{command}` (1-2 minutes on 2 cores; no tuning: the tuned parameters are read from "
-        "`docs/tuned/*.toml`).  Every number below is computed by that command.\n",
-        "Each controller appears twice: with the paper's (DB-SMC) or dipc's default (LQR: Bryson's rule; "
-        "SMC: docs/controllers.md) parameters, and with the parameters `dipc tune` found for the same cost, "
-        "the same scenario set and the same budget (docs/tuning.md).  What changes between the two rows of a "
-        "law is due to the tuning; what still differs between the tuned rows is due to the method.\n",
-        "## How the tuned parameters were found\n",
-    ]
-    for name in TUNABLE:
-        lines.append(f"* `docs/tuned/{name}.toml`: " + " ".join(records[name]))
-    lines += ["", "## The parameters\n"]
-    lines += [
-        "Default and tuned values; `at bound`: the tuned value lies within 1 % (of the searched range, on its "
-        "scale) of a bound of the default search space (docs/tuning.md), i.e. the optimum may lie beyond it.\n",
-        "| controller | parameter | default | tuned | bounds | at bound |",
-        "|---|---|---|---|---|---|",
-    ]
-    for name in TUNABLE:
-        space = make_space(make_controller(name))
-        d, t = space.start(), make_space(tuned[name]).start()
-        for p in space.params:
-            z = p.to_unit(min(max(t[p.name], p.low), p.high))
-            edge = "low" if z <= 0.01 else "high" if z >= 0.99 else ""
-            lines.append(f"| {name} | {p.name} | {d[p.name]:.4g} | {t[p.name]:.4g} | {p.low:g} - {p.high:g} | {edge} |")
-    lines += [
-        "",
-        "## Table 2's metrics (paper initial state)\n",
-        f"Protocol of docs/reproduction.md: run of {cfg.t_sim:g} s, metrics over the first {cfg.t_table:g} s, "
-        f"dt = {cfg.dt:g} s, reference 0, NMAE/NRMSE normalised by each signal's range (eq. 26-27).  The "
-        "paper's own Table 2 values are in the last rows.  Lower is better for every column but the range; "
-        "docs/reproduction.md explains why NMAE/NRMSE reward a larger swing, so IAE is printed beside them.  "
-        "Chattering: total variation of u per second (docs/metrics.md); the tuning cost does not weight it.\n",
-    ]
-    head = ["controller", "status", "peak abs(u) [N]", "chattering [N/s]"] + [
-        f"{s} {m}" for s in SIGNALS for m in ("NMAE", "NRMSE", "IAE")
-    ]
-    lines.append("| " + " | ".join(head) + " |")
-    lines.append("|" + "---|" * len(head))
-    for k in keys:
-        m = t2[k]
-        cells = [k, m["status"], _f(m["peak_u"], "%.2f"), _f(m["chattering"], "%.4g")]
-        cells += [_f(m[s][q], "%.4f") for s in SIGNALS for q in ("nmae", "nrmse", "iae")]
-        lines.append("| " + " | ".join(cells) + " |")
-    for method, label in METHODS.items():
-        cells = [f"paper, {label}", "", "", ""]
-        for s in SIGNALS:
-            a, b = PAPER_TABLE2[(s, method)]
-            cells += [f"{a:.4f}", f"{b:.4f}", ""]
-        lines.append("| " + " | ".join(cells) + " |")
-    w = ", ".join(f"{k} = {v:g}" for k, v in cost.weights().items())
-    lines += [
-        "",
-        "![responses](tuned-vs-tuned.png)\n",
-        "## The tuning cost over the scenario set, in sample and held out\n",
-        f"Cost `{cost.name}` ({w}; docs/tuning.md), mean over {n} scenarios of {t_final:g} s.  In sample: the "
-        f"tuning set (scenario seed 0).  Held out: a set drawn the same way with scenario seed {HELD_OUT_SEED}, "
-        "never seen by the tuner.  `failed`: runs of the set in which a pendulum fell or the state diverged.\n",
-        "| controller | cost, in sample | failed | cost, held out | failed |",
-        "|---|---|---|---|---|",
-    ]
-    for k in keys:
-        a, b = ins[k], outs[k]
-        lines.append(f"| {k} | {_f(a[0])} | {a[1]} | {_f(b[0])} | {b[1]} |")
-    from ..sweeps import DEFAULT_RANGES, DEFAULT_SWEEP_T_FINAL
-
-    (a0, a1), (b0, b1) = DEFAULT_RANGES["phi1"], DEFAULT_RANGES["phi2"]
-    lines += [
-        "",
-        "## Region of attraction\n",
-        f"`dipc.sweeps.roa_grid` (as `dipc roa`): initial `(phi1, phi2)` on a {roa_n} x {roa_n} grid over "
-        f"[{a0:g}, {a1:g}] x [{b0:g}, {b1:g}] rad, the cart and velocities at 0, nominal plant, {DEFAULT_SWEEP_T_FINAL:g} s, "
-        "the sweeps' default success criterion (`dipc.sweeps.Success`: no fall, and upright at rest within its "
-        "bands at the end).  Area = fraction of successful grid "
-        "points x the box's area; the interval is the 95 % Wilson interval of the fraction, scaled.\n",
-        "| controller | ROA area [rad^2] | 95 % interval |",
-        "|---|---|---|",
-    ]
-    for k in keys:
-        a, lo, hi = roa[k]
-        lines.append(f"| {k} | {a:.4f} | {lo:.4f} - {hi:.4f} |")
-    lines += ["", "## Reading\n", *_reading(ins, outs, roa), ""]
-    lines += [
-        "",
-        "## What is not here yet\n",
-        "The benchmark score comes from the sweeps library's scored benchmark (issue 11), not on main when "
-        "this report was written; the scenario-set cost above is the same kind of measure on our own set.\n",
-    ]
-    return "\n".join(lines) + "\n"
