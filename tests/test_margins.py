@@ -1,9 +1,10 @@
 """dipc.analysis.margins: closed-form loops, the eigenvalue meaning of the gain margins, and the delay
 margin against simulated delay sweeps (a linear loop with an exact input delay, and dipc.simulate on
-the nonlinear plant with a controller that sees delayed measurements)."""
+the nonlinear plant with the realism delay, dipc.Realism(delay=...))."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -114,29 +115,52 @@ def test_delay_margin_against_a_linear_delay_sweep(name):
     assert _delayed_linear_growth(A, B, ctrl.gain_at_upright(), 1.1 * tau) > 1.0
 
 
-class DelayedMeasurement:
-    """A controller that sees the state measured ``periods`` control periods earlier (the first
-    samples see the initial state), as the realism issue's ``delay`` does."""
-
-    def __init__(self, controller, periods: int) -> None:
-        self.controller, self.periods, self.seen = controller, periods, []
-
-    def __call__(self, t, x):
-        self.seen.append(np.array(x))
-        return self.controller(t, self.seen[max(len(self.seen) - 1 - self.periods, 0)])
-
-
 @pytest.mark.parametrize("name", CONTROLLERS)
 def test_delay_margin_against_simulated_delay_sweep(name):
-    """dipc.simulate on the nonlinear plant (1 ms control period, delays in whole periods) from a
-    small tilt: it settles with a delay of 0.8 x the margin and falls with 1.2 x the margin."""
+    """dipc.simulate on the nonlinear plant with the realism delay (the controller sees the state
+    measured a whole number of 1 ms periods earlier) from a small tilt: it settles with a delay of
+    0.8 x the margin and falls with 1.2 x the margin."""
     ctrl = dipc.make_controller(name)
     tau = controller_margins(ctrl).delay_s
     x0 = np.array([0.0, 0.0, 0.01, 0.0, 0.0, 0.0])
     outcome = {}
     for f in (0.8, 1.2):
-        periods = int(round(f * tau / 1e-3))
-        run = dipc.simulate(DelayedMeasurement(ctrl, periods), x0, t_final=10.0, method="numpy")
+        delay = round(f * tau / 1e-3) * 1e-3
+        run = dipc.simulate(ctrl, x0, t_final=10.0, realism=dipc.Realism(delay=delay))
         outcome[f] = (run.status, float(np.max(np.abs(run.x[-1000:, 2]))))
     assert outcome[0.8][0] == "ok" and outcome[0.8][1] < 1e-3, outcome
     assert outcome[1.2][0] == "fell", outcome
+
+
+@pytest.mark.parametrize("name", CONTROLLERS)
+def test_delay_sweep_brackets_the_margin_to_a_period(name):
+    """Sweeping the realism delay period by period (1 ms periods; the zero-order hold adds about half
+    a period of lag): the loop stops settling at the first delay within one period of the margin."""
+    ctrl = dipc.make_controller(name)
+    tau = controller_margins(ctrl).delay_s
+    x0 = np.array([0.0, 0.0, 0.01, 0.0, 0.0, 0.0])
+    settles = {}
+    for periods in range(int(tau / 1e-3) - 2, int(tau / 1e-3) + 3):
+        run = dipc.simulate(ctrl, x0, t_final=20.0, realism=dipc.Realism(delay=periods * 1e-3))
+        late, early = np.max(np.abs(run.x[-2000:, 2])), np.max(np.abs(run.x[:2000, 2]))
+        settles[periods] = run.status == "ok" and late < early
+    first_bad = min(p for p, ok in settles.items() if not ok)
+    assert all(settles[p] for p in settles if p < first_bad), settles
+    assert abs((first_bad - 0.5) * 1e-3 - tau) <= 1e-3, (first_bad, tau, settles)
+
+
+def test_dipc_analyze_reports_the_margins(tmp_path, capsys):
+    from dipc.cli import main
+
+    out = tmp_path / "a.json"
+    assert main(["analyze", "--controller", "smc", "--no-run", "--json", str(out)]) == 0
+    printed = capsys.readouterr().out
+    m = controller_margins(dipc.make_controller("smc"))
+    assert (
+        f"gain x{m.gain_lower:.4g} .. x{m.gain_upper:.4g}" in printed and f"delay {1e3 * m.delay_s:.2f} ms" in printed
+    )
+    doc = json.loads(out.read_text())["margins"]
+    assert {k: doc[k] for k in MARGIN_KEYS} == {k: getattr(m, k) for k in MARGIN_KEYS}
+    assert main(["analyze", "--controller", "lqr", "--no-run", "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["margins"]["gain_upper"] is None  # unbounded
+    assert "x0.1295 .. xinf" in capsys.readouterr().out

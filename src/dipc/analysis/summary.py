@@ -61,6 +61,7 @@ def analyze_controller(controller, plant, t_final: float | None = None) -> dict[
     ``t_final``: horizon of the nominal run [s]; ``None`` or 0 skips it.
     """
     from .linear import closed_loop, g2_at, g2_zero_phi1, settling_estimate
+    from .margins import controller_margins
 
     cl = closed_loop(controller, plant)
     out = {
@@ -76,6 +77,7 @@ def analyze_controller(controller, plant, t_final: float | None = None) -> dict[
         "sliding_stable": None if cl.sliding is None else bool(np.all(cl.sliding.real < 0)),
         "g2_upright_model": float(g2_at(0.0, 0.0, controller.model)),
         "g2_sign_change_phi1_at_phi2": {f"{p2:g}": g2_zero_phi1(p2, controller.model) for p2 in G2_PHI2},
+        "margins": controller_margins(controller, plant).to_dict(),
     }
     if t_final:
         out["nominal_run"] = nominal_run(controller, plant, t_final)

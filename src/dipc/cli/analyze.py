@@ -71,6 +71,23 @@ def print_linear(a: dict, controller) -> None:
     for p2, root in a["g2_sign_change_phi1_at_phi2"].items():
         where = "never for |phi1| < pi/2" if root is None else f"at phi1 = {root:.4f} rad ({np.degrees(root):.2f} deg)"
         print(f"  g2 changes sign (phi2 = {p2} rad, at rest): {where}")
+    print_margins(a["margins"])
+
+
+def print_margins(m: dict) -> None:
+    """The margins of the loop broken at the plant input (dipc.analysis.margins)."""
+    if not m["stable"]:
+        print("margins (loop broken at the plant input): none, the linearized closed loop is unstable")
+        return
+
+    def num(v, fmt):  # a stable loop's None is an unbounded margin
+        return "inf" if v is None else format(v, fmt)
+
+    print(
+        f"margins (loop broken at the plant input): gain x{num(m['gain_lower'], '.4g')} .. x{num(m['gain_upper'], '.4g')}, "
+        f"phase {num(m['phase_deg'], '.2f')} deg, delay {num(None if m['delay_s'] is None else 1e3 * m['delay_s'], '.2f')} ms "
+        f"(gain crossovers {', '.join(f'{w:.3g}' for w in m['crossover_rad_s']) or 'none'} rad/s)"
+    )
 
 
 def print_nominal(n: dict) -> None:
