@@ -167,3 +167,8 @@ def test_mp4_through_ffmpeg(tmp_path, monkeypatch, runs):
     assert w % 2 == 0 and h % 2 == 0
     assert int(out.read_text().strip()) == n * w * h * 3
     assert args[args.index("-r") + 1] == "10" and "libx264" in args
+
+
+def test_t_end_limits_the_frames(runs, tmp_path):
+    assert animation.animate(runs, tmp_path / "short.gif", fps=10, panel_width=120, t_end=0.5) == 6
+    assert animation.animate(runs, tmp_path / "long.gif", fps=10, panel_width=120, t_end=5.0) == 11  # run ends at 1 s

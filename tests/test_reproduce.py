@@ -54,6 +54,7 @@ def test_all_outputs_written(quick):
         assert p.is_file() and p.stat().st_size > 0, name
     for name in PAPER_FIGS:
         assert (quick / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (quick / "nominal.gif").read_bytes()[:6] == b"GIF89a"
     assert set(PAPER_FIGS) <= set(FIGURES)
 
 
@@ -144,7 +145,8 @@ def test_claims_generated_from_runs(quick):
 def test_report_html_self_contained(quick):
     html = (quick / "report.html").read_text()
     assert html.count("data:image/png;base64,") == len(FIGURES)
-    assert 'src="fig' not in html
+    assert html.count("data:image/gif;base64,") == 1  # the nominal animation
+    assert 'src="fig' not in html and 'src="nominal' not in html
     md = (quick / "report.md").read_text()
     for name in PAPER_FIGS:
         assert f"({name})" in md

@@ -269,12 +269,19 @@ def _title(tr: Track, t: float) -> str:
 
 
 def render_frames(
-    tracks: Sequence[Track], *, fps: float = 25.0, speed: float = 1.0, panel_width: int = 400, progress: bool = False
+    tracks: Sequence[Track],
+    *,
+    fps: float = 25.0,
+    speed: float = 1.0,
+    panel_width: int = 400,
+    progress: bool = False,
+    t_end: float | None = None,
 ) -> Iterator[np.ndarray]:
-    """The frames (RGB uint8 arrays) of ``tracks`` side by side, taken from their samples."""
+    """The frames (RGB uint8 arrays) of ``tracks`` side by side, taken from their samples (up to
+    ``t_end`` [s] when given, else to the end of the longest run)."""
     from .progress import progress as bar
 
-    times = frame_times(max(float(tr.t[-1]) for tr in tracks), fps, speed)
+    times = frame_times(_end(tracks, t_end), fps, speed)
     idx = [sample_indices(tr.t, times) for tr in tracks]
     scene = scene_for(tracks, panel_width)
     note = "" if speed == 1.0 else f"  (playback x{speed:g})"
@@ -286,6 +293,15 @@ def render_frames(
             yield scene.frame(states, forces, float(times[j]), titles, note)
     finally:
         scene.close()
+
+
+def _end(tracks: Sequence[Track], t_end: float | None) -> float:
+    end = max(float(tr.t[-1]) for tr in tracks)
+    if t_end is None:
+        return end
+    if not (math.isfinite(t_end) and t_end >= 0):
+        raise ValueError(f"t_end must be a non-negative number, got {t_end!r}")
+    return min(end, float(t_end))
 
 
 def write_gif(frames: Iterable[np.ndarray], path: str | Path, fps: float) -> int:
@@ -387,16 +403,19 @@ def animate(
     labels: Sequence[str] | None = None,
     panel_width: int = 400,
     progress: bool = False,
+    t_end: float | None = None,
 ) -> int:
     """Animate one or several runs (:class:`dipc.SimResult`) side by side into ``path`` (.gif or .mp4).
 
-    Returns the number of frames, ``floor(T * fps / speed) + 1`` for the longest horizon ``T``.
+    Returns the number of frames, ``floor(T * fps / speed) + 1`` for the longest horizon ``T``
+    (or ``t_end``, when it is shorter).
     """
     if not results:
         raise ValueError("animate needs at least one run")
     if labels is not None and len(labels) != len(results):
         raise ValueError(f"labels: {len(labels)} labels for {len(results)} runs")
     tracks = [track_of(r, None if labels is None else labels[i]) for i, r in enumerate(results)]
-    fmt = check_animation_settings(path, fps, speed, max(float(tr.t[-1]) for tr in tracks))
-    frames = render_frames(tracks, fps=fps, speed=speed, panel_width=panel_width, progress=progress)
+    end = _end(tracks, t_end)
+    fmt = check_animation_settings(path, fps, speed, end)
+    frames = render_frames(tracks, fps=fps, speed=speed, panel_width=panel_width, progress=progress, t_end=end)
     return write_gif(frames, path, fps) if fmt == "gif" else write_mp4(frames, path, fps)

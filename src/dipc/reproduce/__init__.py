@@ -4,7 +4,7 @@ by side with the paper, and a verdict on each of its claims (``dipc reproduce``)
 >>> # run_reproduction("results")            # the full version (about 30 s)
 >>> # run_reproduction("out", quick=True)    # a short version, for tests
 
-Outputs (in ``out_dir``): ``fig03_cart.png`` ... ``fig15_dist_phi2.png`` (+ ``fig06b_sign_law.png``),
+Outputs (in ``out_dir``): ``fig03_cart.png`` ... ``fig15_dist_phi2.png`` (+ ``fig06b_sign_law.png``), ``nominal.gif``,
 ``metrics.csv``, ``table2.csv``, ``table2.md``, ``table2_sensitivity.csv``, ``claims.md``,
 ``claims.csv``, ``report.md`` and the self-contained ``report.html``.  Tables are byte-for-byte
 deterministic for a given seed (fixed number format, fixed row order, no dates).
@@ -74,6 +74,7 @@ def run_reproduction(
     """Run every study, write every output into ``out_dir`` (created if missing); returns the context
     (``cfg``, ``runs``, tables, ``claims``, ``files``)."""
     from ..progress import progress as bar
+    from .animation import make_animation
     from .figures import make_figures
     from .report import build_report
 
@@ -90,6 +91,7 @@ def run_reproduction(
     files = list(OUTPUT_TABLES)
     if figures:
         files += make_figures(runs, cfg, out, prog)
+        files += make_animation(runs, cfg, out)
         doc = build_report(ctx)
         _write_text(out / "report.md", doc.markdown())
         _write_text(out / "report.html", doc.html(out))

@@ -17,6 +17,7 @@ from ..analysis.linear import closed_loop, g2_at, g2_zero_phi1, settling_estimat
 from ..disturbances import describe
 from ..params import DIPCParams
 from . import table2 as T
+from .animation import ANIMATION, ANIMATION_CAPTION
 from .claims import VERDICTS
 from .claims.rules import fmt_ev, fmt_settling
 from .figures import FIGURES
@@ -80,8 +81,9 @@ class Doc:
                 body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
             elif b[0] == "img":
                 data = base64.b64encode((Path(image_dir) / b[1]).read_bytes()).decode("ascii")
+                mime = "image/gif" if b[1].endswith(".gif") else "image/png"
                 body.append(
-                    f'<figure><img alt="{html.escape(b[2])}" src="data:image/png;base64,{data}">'
+                    f'<figure><img alt="{html.escape(b[2])}" src="data:{mime};base64,{data}">'
                     f"<figcaption>{_inline(b[2])}</figcaption></figure>"
                 )
         return (
@@ -233,6 +235,7 @@ def _nominal(d: Doc, ctx: dict[str, Any]) -> None:
         "fig06b_sign_law.png",
     ):
         d.img(name, FIGURES[name][1])
+    d.img(ANIMATION, ANIMATION_CAPTION)
 
 
 def _mass(d: Doc, ctx: dict[str, Any]) -> None:
@@ -345,7 +348,7 @@ def _files(d: Doc, ctx: dict[str, Any]) -> None:
             "not settled / undefined)",
             "`table2.csv`, `table2.md`, `table2_sensitivity.csv`",
             "`claims.md`, `claims.csv`",
-            "`fig*.png`: the figures above",
+            "`fig*.png`: the figures above; `nominal.gif`: the animation of the nominal run",
         ]
     )
 
