@@ -35,7 +35,8 @@ def test_run_bench_rows_agree_with_the_reference():
     dev = {r.method: r.deviation for r in rep.rows}
     assert dev["numpy"] < 1e-12 and dev["compiled"] == 0.0 and dev["compiled-batch"] < 1e-12
     assert dev["solve_ivp"] < 1e-6
-    assert {r.method for r in rep.extra} == {"solve_ivp, continuous u", LANES_ONE}
+    roa = {f"roa 101x101 ({c})" for c in ("dbsmc", "lqr", "smc")}  # the sweep row (SWEEPS)
+    assert {r.method for r in rep.extra} == {"solve_ivp, continuous u", LANES_ONE} | roa
     assert rep.lanes_speedup() == pytest.approx(rep.row(LANES_ONE).seconds / rep.row("compiled-batch").seconds)
     assert [m for m, _ in rep.speedups("compiled")] == ["solve_ivp", "numpy", "compiled-batch"]
     assert [c.controller for c in rep.laws] == ["dbsmc", "lqr", "smc", "none"]

@@ -393,6 +393,23 @@ def law_costs(loop: _Loop, calls: int) -> list[LawCost]:
     return out
 
 
+def _time_roa(s: BenchSettings, rep: BenchReport, log: Log) -> None:
+    """``dipc roa``'s default grid (101 x 101 of phi1, phi2 in [-0.5, 0.5] rad) at the bench horizon,
+    one controller at a time, through the sweep runner: target <= 5 s per controller on 2 cores."""
+    import dipc
+
+    from .sweeps import roa_grid
+
+    shape = (11, 11) if s.quick else (101, 101)
+    for name, c in (("dbsmc", dipc.DBSMC()), ("lqr", dipc.LQR()), ("smc", dipc.SMC())):
+        log(f"roa {shape[0]}x{shape[1]} ({name})")
+        t0 = time.perf_counter()
+        roa_grid({name: c}, shape=shape, t_final=s.t_final)
+        wall = time.perf_counter() - t0
+        note = f"{wall:.2f} s for the grid; target <= 5 s on 2 cores; not in --json"
+        rep.extra.append(Timing(f"roa {shape[0]}x{shape[1]} ({name})", wall / (shape[0] * shape[1]), 1, 0.0, note))
+
+
 def run_bench(settings: BenchSettings, log: Log | None = None) -> BenchReport:
     """Time every method of :data:`METHODS` not in ``settings.skip``, then the controllers' costs.
 
@@ -416,4 +433,5 @@ def run_bench(settings: BenchSettings, log: Log | None = None) -> BenchReport:
             _TIMERS[method](loop, settings, rep, log)
     log("controller cost per evaluation")
     rep.laws = law_costs(loop, settings.law_calls)
+    _time_roa(settings, rep, log)
     return rep

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..tables import STATE_NAMES
 from .output import csv_text, json_text, per_run_table
-from .roa import g2_edges, roa_summary
+from .roa import g2_edge_gaps, g2_edges, roa_summary
 
 __all__ = ["save_png", "write_roa", "ROA_OUTPUTS", "md_table"]
 
@@ -57,6 +57,11 @@ def write_roa(d, res, *, options: dict, model=None) -> dict:
         edges = g2_edges(res, model)
         if edges is not None:
             summary["g2_edges"] = edges
+            step = float(res.values[0][1] - res.values[0][0]) if len(res.values[0]) > 1 else 0.0
+            summary["g2_edge_gap"] = {
+                "grid_step_phi1": step,
+                **g2_edge_gaps(edges, res.names, float(res.values[0][-1]), step),
+            }
         line = _g2_line(res, model)
         save_png(d, "roa_success.png", figures.roa_maps(res, kind="success", g2_zero=line))
         save_png(d, "roa_settling.png", figures.roa_maps(res, kind="settling", g2_zero=line))
@@ -114,6 +119,19 @@ def roa_report(summary: dict, res) -> str:
                 + ["" if e[n] is None else f"{e[n]:.4g}" for n in names]
             )
         out.append(md_table(["phi2 [rad]", "g2 = 0 at phi1 [rad]"] + [f"{n} edge [rad]" for n in names], rows))
+        gap = summary["g2_edge_gap"]
+        out.append(
+            f"g2 zero minus the edge over the phi2 rows where both lie in the grid (phi1 step {gap['grid_step_phi1']:.4g} rad):"
+        )
+        out.append("")
+        for n in names:
+            g = gap[n]
+            if g["rows"]:
+                out.append(
+                    f"* {n}: {g['rows']} rows, from {g['min']:.4g} to {g['max']:.4g} rad; in "
+                    f"{g['last_point_before_zero']} of them the edge is the last grid point before the zero"
+                )
+        out.append("")
     return "\n".join(out) + "\n"
 
 

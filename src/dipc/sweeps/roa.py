@@ -30,6 +30,7 @@ __all__ = [
     "roa_sample",
     "roa_summary",
     "g2_edges",
+    "g2_edge_gaps",
 ]
 
 #: Default range of each state component (``--x0-range`` ... ``--phi2-dot-range``).
@@ -229,6 +230,26 @@ def g2_edges(res: RoaResult, model: DIPCParams) -> list[dict] | None:
                 row[name] = float(p1[start + stop - 1])
         rows.append(row)
     return rows
+
+
+def g2_edge_gaps(edges: list[dict], names, phi1_max: float, step: float) -> dict:
+    """Per controller, ``g2_zero_phi1 - edge`` over the rows where both exist inside the grid
+    (positive: the ROA ends before ``g2`` changes sign), and the rows where ``0 <= gap < step``
+    (the edge is the last grid point before the zero)."""
+    out = {}
+    for name in names:
+        gaps = [
+            e["g2_zero_phi1"] - e[name]
+            for e in edges
+            if e[name] is not None and e["g2_zero_phi1"] is not None and e["g2_zero_phi1"] <= phi1_max
+        ]
+        out[name] = {
+            "rows": len(gaps),
+            "min": min(gaps) if gaps else None,
+            "max": max(gaps) if gaps else None,
+            "last_point_before_zero": sum(1 for g in gaps if 0 <= g < step),
+        }
+    return out
 
 
 def roa_summary(res: RoaResult) -> dict:
