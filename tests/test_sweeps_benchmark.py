@@ -119,3 +119,22 @@ def test_bad_input(tmp_path, capsys, argv, option):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and option in err
     assert not (tmp_path / "o").exists()
+
+
+def test_hardware_criteria_are_the_realism_and_friction_runs():
+    from dipc.sweeps.benchmark import not_available
+
+    if {"actuator-lag", "friction-coulomb"} & set(not_available()):
+        pytest.skip("the batch engine here lacks realism or friction")
+    res = benchmark([dipc.LQR()], quick=True, criteria=["actuator-lag", "friction-coulomb"], t_final=3.0)
+    lag = res.table["criterion"].index("actuator-lag") + 2
+    one = dipc.simulate_batch(
+        dipc.LQR(), res.runset.x0[lag], realism=dipc.Realism(tau_u=res.table["severity"][lag]), t_final=3.0
+    )
+    assert one.x_final[0].tolist() == res.results[lag, 2:8].tolist()
+    cou = res.table["criterion"].index("friction-coulomb") + 3
+    k = res.table["severity"][cou]
+    plant = dipc.DIPCParams(cf0=5 * k, cf1=0.01 * k, cf2=0.01 * k)
+    one = dipc.simulate_batch(dipc.LQR(), res.runset.x0[cou], params=plant, t_final=3.0)
+    assert one.x_final[0].tolist() == res.results[cou, 2:8].tolist()
+    assert not res.runset.controllers[0].model.has_friction

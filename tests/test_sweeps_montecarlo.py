@@ -79,3 +79,13 @@ def test_friction_refused_while_the_engine_ignores_it(tmp_path, capsys):
     assert main(["montecarlo", *FAST, "--friction-range", "0,0.1", "--out", str(tmp_path / "o")]) == 2
     assert "not available" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_friction_range_draws_the_plant_friction_only():
+    if not engine_models_friction():
+        pytest.skip("the batch engine does not model friction here")
+    rs, drawn = montecarlo_runset([dipc.LQR()], n=50, uncertainty=Uncertainty(friction=(0.1, 0.3)), seed=2)
+    for name in ("b0", "b1", "b2"):
+        assert drawn[name].min() >= 0.1 and drawn[name].max() <= 0.3
+        assert [getattr(p, name) for p in rs.plants] == drawn[name].tolist()
+    assert not rs.controllers[0].model.has_friction

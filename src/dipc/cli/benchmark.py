@@ -26,7 +26,7 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..sweeps.benchmark import CRITERIA, NOT_AVAILABLE, benchmark
+    from ..sweeps.benchmark import CRITERIA, benchmark, not_available
     from ..sweeps.reports import BENCH_OUTPUTS, write_benchmark
 
     names = None
@@ -56,13 +56,14 @@ def run(args: argparse.Namespace) -> int:
         substeps=spec["substeps"],
         track_limit=spec["track_limit"],
         u_max=spec["u_max"],
+        base_realism=spec.get("realism"),
         out=out,
         scheduler=args.scheduler,
         chunk_size=args.chunk_size,
         show_progress=not args.no_progress,
     )
     if out is not None:
-        write_benchmark(out, res, options=out.manifest["options"], not_available=NOT_AVAILABLE)
+        write_benchmark(out, res, options=out.manifest["options"], not_available=not_available())
     if not args.quiet:
         for name, s in res.scores().items():
             print(

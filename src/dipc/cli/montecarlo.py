@@ -78,6 +78,7 @@ def run(args: argparse.Namespace) -> int:
         substeps=spec["substeps"],
         u_max=spec["u_max"],
         track_limit=spec["track_limit"],
+        realism=spec.get("realism"),
         out=out,
         scheduler=args.scheduler,
         chunk_size=args.chunk_size,

@@ -78,6 +78,7 @@ def run(args: argparse.Namespace) -> int:
         "substeps": spec["substeps"],
         "u_max": spec["u_max"],
         "track_limit": spec["track_limit"],
+        "realism": spec.get("realism"),
         "chunk_size": args.chunk_size,
         "scheduler": args.scheduler,
         "show_progress": not args.no_progress,
@@ -95,7 +96,9 @@ def run(args: argparse.Namespace) -> int:
     if out is not None:
         out.open(ROA_OUTPUTS + ("summary.json", "report.md"))
     if args.sample is None:
-        res = roa_grid(spec["controllers"], axes=axes, ranges=ranges, shape=shape, x0=spec["x0"], out=out, **common)
+        res = roa_grid(
+            spec["controllers"], axes=axes, ranges=ranges, shape=shape, x0=spec["x0"], seed=args.seed, out=out, **common
+        )
     else:
         res = roa_sample(spec["controllers"], n=args.sample, ranges=ranges, seed=args.seed, out=out, **common)
     if out is not None:

@@ -18,7 +18,19 @@ criterion          severity levels (21)                                        r
                     A from 0 to 500 N (:data:`PULSE_MAX`)
 ``initial-angle``   (phi1, phi2) = a (cos t, sin t), t ~ U(0, 2 pi), the rest    10          stoch.
                     of the state at 0; a from 0 to 0.8 rad
+``friction-viscous`` unmodelled viscous friction k (20 N s/m on the cart,        1           det.
+                    0.05 N m s/rad on each joint), k from 0 to 1
+``friction-coulomb`` unmodelled Coulomb friction k (5 N on the cart, 0.01 N m   1           det.
+                    on each joint), k from 0 to 1
+``actuator-lag``    first-order lag of the force, tau_u from 0 to 0.1 s         1           det.
+``measurement-noise`` Gaussian sensor noise, std s on x0, phi1, phi2 and 10 s   10          stoch.
+                    on the rates (m, rad, m/s, rad/s), s from 0 to 0.04
+``measurement-delay`` the controller sees the state of ``delay`` earlier,       1           det.
+                    0 to 60 ms in whole control periods
 =================  =========================================================  ==========  =====
+
+The friction and hardware criteria use the plant's friction fields and :class:`dipc.Realism`
+(docs/realism.md); the controllers' design models stay friction-free and ideal.
 
 Scores (as dfki): a deterministic criterion scores the fraction of its runs that succeed; a
 stochastic one the fraction of its levels at which more than half of the 10 repetitions
@@ -30,8 +42,8 @@ Seeds: repetition ``r`` of level ``i`` of criterion number ``c`` uses
 ``SeedSequence([seed, c, i, r]).generate_state(1, uint64)[0]`` for every random draw of that run
 (noise samples, pulse times and heights, the initial direction); the per-run CSV records it.
 
-The effects of hardware that the batch engine does not model yet (plant friction, actuator lag,
-measurement noise, measurement delay) are listed in :data:`NOT_AVAILABLE` and left out.
+Where the batch engine of this installation cannot simulate an effect, its criterion is left out
+and :func:`not_available` says why.
 """
 
 from __future__ import annotations
@@ -51,7 +63,7 @@ from .success import DEFAULT_SWEEP_T_FINAL, Success
 __all__ = [
     "CRITERIA",
     "QUICK_CRITERIA",
-    "NOT_AVAILABLE",
+    "not_available",
     "Criterion",
     "benchmark_runset",
     "benchmark",
@@ -65,13 +77,23 @@ REPS = 10
 #: Top of the perturbation criterion's pulse height [N].
 PULSE_MAX = 500.0
 MISMATCH = ("m_c", "m_p1", "m_p2", "L1", "L2", "J1", "J2")
-#: Effects of the issue not in the benchmark yet, and why.
-NOT_AVAILABLE: dict[str, str] = {
-    "friction": "the batch engine does not model plant friction yet",
-    "actuator-lag": "the batch engine does not model actuator lag (Realism.tau_u) yet",
-    "measurement-noise": "the batch engine does not model sensor noise (Realism.noise_std) yet",
-    "measurement-delay": "the batch engine does not model measurement delay (Realism.delay) yet",
-}
+FRICTION = ("friction-viscous", "friction-coulomb")
+REALISM = ("actuator-lag", "measurement-noise", "measurement-delay")
+
+
+def not_available() -> dict[str, str]:
+    """Criteria this installation's batch engine cannot run, and why (empty when it runs all)."""
+    import inspect
+
+    from ..batch import simulate_batch
+    from .montecarlo import engine_models_friction
+
+    out = {}
+    if not engine_models_friction():
+        out |= {c: "the batch engine does not model plant friction" for c in FRICTION}
+    if "realism" not in inspect.signature(simulate_batch).parameters:
+        out |= {c: "the batch engine does not take dipc.Realism" for c in REALISM}
+    return out
 
 
 @dataclass(frozen=True)
@@ -100,6 +122,19 @@ def _criteria(levels: int, reps: int) -> dict[str, Criterion]:
     out["initial-angle"] = Criterion(
         "initial-angle", "initial |(phi1, phi2)| [rad]", tuple(0.8 * i), reps, True, "initial angles"
     )
+    out["friction-viscous"] = Criterion(
+        "friction-viscous", "k (b0 = 20 k, b1 = b2 = 0.05 k)", tuple(i), 1, False, "viscous friction"
+    )
+    out["friction-coulomb"] = Criterion(
+        "friction-coulomb", "k (cf0 = 5 k, cf1 = cf2 = 0.01 k)", tuple(i), 1, False, "Coulomb friction"
+    )
+    out["actuator-lag"] = Criterion("actuator-lag", "tau_u [s]", tuple(0.1 * i), 1, False, "actuator lag")
+    out["measurement-noise"] = Criterion(
+        "measurement-noise", "sensor noise std s", tuple(0.04 * i), reps, True, "sensor noise"
+    )
+    out["measurement-delay"] = Criterion(
+        "measurement-delay", "delay [s]", tuple(0.06 * i), 1, False, "measurement delay"
+    )
     return out
 
 
@@ -113,13 +148,15 @@ def _seed(seed: int, c: int, i: int, r: int) -> np.uint64:
     return np.random.SeedSequence([int(seed), c, i, r]).generate_state(1, np.uint64)[0]
 
 
-def _cases(crit: Criterion, c_index: int, seed: int, base: DIPCParams, x_base, t_final: float):
-    """Yield ``(level, rep, seed or None, plant, x0, u_max, noise_std, pulses (3, 3))`` per run."""
+def _cases(crit: Criterion, c_index: int, seed: int, base: DIPCParams, x_base, t_final: float, dt: float):
+    """Yield ``(level, rep, seed or None, plant, x0, u_max, noise_std, pulses (3, 3), realism or None)`` per run."""
+    from ..realism import Realism
+
     zero_pulses = np.zeros((3, 3))
     for li, level in enumerate(crit.levels):
         for r in range(crit.reps):
             s = _seed(seed, c_index, li, r) if crit.stochastic else None
-            plant, x0, u_max, noise, pulses = base, x_base, math.inf, 0.0, zero_pulses
+            plant, x0, u_max, noise, pulses, realism = base, x_base, math.inf, 0.0, zero_pulses, None
             if crit.name in MISMATCH:
                 f = level if r == 0 else 1.0 / level
                 ch = {crit.name: getattr(base, crit.name) * f}
@@ -147,7 +184,17 @@ def _cases(crit: Criterion, c_index: int, seed: int, base: DIPCParams, x_base, t
                 x0 = np.zeros(6)
                 x0[STATE_INDEX["phi1"]] = level * math.cos(th)
                 x0[STATE_INDEX["phi2"]] = level * math.sin(th)
-            yield li, r, s, plant, x0, u_max, noise, pulses
+            elif crit.name == "friction-viscous":
+                plant = base.replace(b0=20.0 * level, b1=0.05 * level, b2=0.05 * level)
+            elif crit.name == "friction-coulomb":
+                plant = base.replace(cf0=5.0 * level, cf1=0.01 * level, cf2=0.01 * level)
+            elif crit.name == "actuator-lag":
+                realism = Realism(tau_u=level)
+            elif crit.name == "measurement-noise":
+                realism = Realism(noise_std=(level, 10 * level, level, 10 * level, level, 10 * level))
+            elif crit.name == "measurement-delay":
+                realism = Realism(delay=round(level / dt) * dt)
+            yield li, r, s, plant, x0, u_max, noise, pulses, realism
 
 
 def benchmark_runset(
@@ -159,21 +206,24 @@ def benchmark_runset(
     params=None,
     t_final: float = DEFAULT_SWEEP_T_FINAL,
     u_max: float | None = None,
+    base_realism=None,
     **settings,
 ) -> tuple[RunSet, dict]:
     """The run set (controller-major) and the per-case table (criterion, level, rep, seed, ...).
 
     ``u_max`` (optional) limits the force of every run; the saturation criterion's levels then
-    apply below it (``min(u_max, level)``)."""
+    apply below it (``min(u_max, level)``).  ``base_realism`` (a :class:`dipc.Realism`) applies to
+    every run but those of the hardware criteria, which set their own."""
     crits = dict(criteria or CRITERIA)
     base = params or DIPCParams()
     x_base = paper_x0() if x0 is None else np.asarray(x0, dtype=np.float64).reshape(6)
     table = {k: [] for k in ("criterion", "level", "severity", "rep", "seed")}
-    plants, x0s, umax, dist, pulses = [], [], [], [], []
+    plants, x0s, umax, dist, pulses, realisms = [], [], [], [], [], []
+    dt = float(settings.get("dt", 1e-3))
     names_all = list(CRITERIA)
     for cname, crit in crits.items():
         c_index = names_all.index(cname) if cname in names_all else len(names_all)
-        for li, r, s, plant, x, u, noise, pl in _cases(crit, c_index, seed, base, x_base, t_final):
+        for li, r, s, plant, x, u, noise, pl, rl in _cases(crit, c_index, seed, base, x_base, t_final, dt):
             table["criterion"].append(cname)
             table["level"].append(li)
             table["severity"].append(crit.levels[li])
@@ -186,7 +236,18 @@ def benchmark_runset(
             d[DIST_NAMES.index("noise_std")] = noise
             dist.append(d)
             pulses.append(pl)
+            realisms.append(rl)
     n = len(plants)
+    real_kw = {}
+    if any(r is not None for r in realisms) or base_realism is not None:
+        from ..realism import Realism
+
+        ideal = base_realism or Realism()
+        objs = [ideal if r is None else r for r in realisms]
+        real_kw = {
+            "realisms": tuple(objs),
+            "realism": np.tile(np.arange(n, dtype=np.int64), len(named_controllers(controllers)[0])),
+        }
     ctrls, names = named_controllers(controllers)
     k = len(ctrls)
     umax_a = np.array(umax) if u_max is None else np.minimum(np.array(umax), float(u_max))
@@ -203,6 +264,7 @@ def benchmark_runset(
         disturbance=np.tile(np.array(dist), (k, 1)),
         pulses=np.tile(np.array(pulses), (k, 1, 1)),
         seeds=np.tile(seeds, k),
+        **real_kw,
         **settings,
     )
     return rs, table
@@ -274,10 +336,13 @@ def benchmark(
 ) -> BenchmarkResult:
     """Run the benchmark (``criteria``: names, default all of :data:`CRITERIA` or :data:`QUICK_CRITERIA`)."""
     pool = QUICK_CRITERIA if quick else CRITERIA
-    names = list(pool) if criteria is None else list(criteria)
+    missing = not_available()
+    names = [c for c in pool if c not in missing] if criteria is None else list(criteria)
     for c in names:
         if c not in pool:
             raise ValueError(f"--criteria: unknown criterion {c!r}; choose from {', '.join(pool)}")
+        if c in missing:
+            raise ValueError(f"--criteria: {c} is not available here: {missing[c]}")
     crits = {c: pool[c] for c in names}
     rs, table = benchmark_runset(
         controllers, criteria=crits, seed=seed, x0=x0, params=params, t_final=t_final, **settings

@@ -28,6 +28,7 @@ import numpy as np
 from ..params import DIPCParams
 from ..tables import STATE_INDEX, paper_x0
 from .output import REPORTED_METRICS, col, named_controllers, success_of
+from .roa import realism_kw
 from .runner import DEFAULT_CHUNK, execute
 from .runset import RunSet
 from .stats import wilson_interval
@@ -76,7 +77,7 @@ class Uncertainty:
 
 
 def montecarlo_runset(
-    controllers, *, n: int, uncertainty: Uncertainty, seed: int = 0, x0=None, params=None, **settings
+    controllers, *, n: int, uncertainty: Uncertainty, seed: int = 0, x0=None, params=None, realism=None, **settings
 ) -> tuple[RunSet, dict[str, np.ndarray]]:
     """The run set (controller-major) and the drawn values of each of the ``n`` cases."""
     if isinstance(n, bool) or int(n) != n or n < 1:
@@ -115,6 +116,7 @@ def montecarlo_runset(
         x0=np.tile(x0s, (k, 1)),
         plants=tuple(plants),
         plant=np.tile(np.arange(n, dtype=np.int64), k),
+        **realism_kw(realism, n, k, seed),
         **settings,
     )
     return rs, drawn

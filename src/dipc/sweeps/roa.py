@@ -67,8 +67,24 @@ def _check_common(axes, shape):
         raise ValueError(f"--grid must be two positive integers NxM, got {shape!r}")
 
 
+def realism_kw(realism, n: int, k: int, seed: int) -> dict:
+    """RunSet fields of one realism shared by ``k`` controllers x ``n`` cases: the same per-case
+    noise seeds (``dipc.batch.derive_seeds(seed, n)``) for every controller."""
+    if realism is None:
+        return {}
+    from ..batch import derive_seeds
+
+    return {
+        "realisms": (realism,),
+        "realism": np.zeros(k * n, dtype=np.int64),
+        "seeds": np.tile(derive_seeds(int(seed), n), k),
+    }
+
+
 def _runset(ctrls, names, x0s, params, settings) -> RunSet:
     k, n = len(ctrls), x0s.shape[0]
+    settings = dict(settings)
+    extra = realism_kw(settings.pop("realism", None), n, k, settings.pop("seed", 0))
     return RunSet(
         controllers=ctrls,
         names=names,
@@ -76,6 +92,7 @@ def _runset(ctrls, names, x0s, params, settings) -> RunSet:
         x0=np.tile(x0s, (k, 1)),
         plants=(params,),
         plant=np.zeros(k * n, dtype=np.int64),
+        **extra,
         **settings,
     )
 
@@ -110,7 +127,7 @@ def roa_sample_runset(controllers, *, n: int, ranges=None, seed: int = 0, params
     rng = np.random.default_rng(int(seed))
     x0s = box[:, 0] + (box[:, 1] - box[:, 0]) * rng.random((int(n), 6))
     ctrls, names = named_controllers(controllers)
-    return _runset(ctrls, names, x0s, params or DIPCParams(), settings)
+    return _runset(ctrls, names, x0s, params or DIPCParams(), {"seed": seed, **settings})
 
 
 @dataclass(frozen=True, eq=False)

@@ -38,7 +38,8 @@ class RunSet:
     u_max : None, float, or (N,) saturation [N]
     disturbance : None or (N, len(DIST_NAMES)) in-kernel disturbance fields
     pulses : None or (N, k, 3) force pulses ``(t_on, width, height)`` added to the force
-    seeds : None or (N,) uint64 per-run seeds (noise of the in-kernel disturbance)
+    seeds : None or (N,) uint64 per-run seeds (noise of the in-kernel disturbance and of the sensors)
+    realisms, realism : None, or the distinct :class:`dipc.Realism` and the index of each run's
     """
 
     controllers: tuple
@@ -55,6 +56,8 @@ class RunSet:
     disturbance: NDArray[np.float64] | None = None
     pulses: NDArray[np.float64] | None = None
     seeds: NDArray[np.uint64] | None = None
+    realisms: tuple | None = None
+    realism: NDArray[np.int64] | None = None
 
     def __post_init__(self) -> None:
         n = self.ctrl.shape[0]
@@ -63,7 +66,9 @@ class RunSet:
         for name in ("x0", "plant"):
             if getattr(self, name).shape[0] != n:
                 raise ValueError(f"RunSet.{name} must have one row per run ({n})")
-        for name in ("disturbance", "pulses", "seeds"):
+        if (self.realisms is None) != (self.realism is None):
+            raise ValueError("RunSet.realisms and RunSet.realism go together")
+        for name in ("disturbance", "pulses", "seeds", "realism"):
             a = getattr(self, name)
             if a is not None and a.shape[0] != n:
                 raise ValueError(f"RunSet.{name} must have one row per run ({n})")
@@ -111,6 +116,11 @@ def _batch(rs: RunSet, kinds, packed, idx: NDArray[np.int64], explicit: bool) ->
     pidx = rs.plant[idx]
     params = rs.plants[int(pidx[0])] if np.all(pidx == pidx[0]) else [rs.plants[int(i)] for i in pidx]
     u_max = rs.u_max[idx] if isinstance(rs.u_max, np.ndarray) and rs.u_max.ndim else rs.u_max
+    if rs.realisms is not None:
+        ridx = rs.realism[idx]
+        kw["realism"] = rs.realisms[int(ridx[0])] if np.all(ridx == ridx[0]) else [rs.realisms[int(i)] for i in ridx]
+        if seeds is not None:
+            kw["seeds"] = seeds
     res = simulate_batch(
         (kinds[rs.ctrl[idx]], packed[rs.ctrl[idx]]),
         rs.x0[idx],
