@@ -150,3 +150,31 @@ def test_sample_fraction_and_interval_and_kept_up():
     assert kept.fraction[0] == 1.0
     other_seed = roa_sample([dipc.LQR()], n=40, ranges=box, seed=4, t_final=0.3)
     assert not np.array_equal(other_seed.runset.x0, short.runset.x0)
+
+
+def test_killed_roa_resumes_to_the_same_bytes(tmp_path):
+    """A real SIGKILL in the middle of a sweep, then the same command: the files of an uninterrupted run."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    argv = ["roa", "--grid", "8x8", "--t-final", "4", "--no-progress", "--quiet", "--chunk-size", "4"]
+    ref, cut = tmp_path / "ref", tmp_path / "cut"
+    assert main([*argv, "--out", str(ref)]) == 0
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    proc = subprocess.Popen([sys.executable, "-m", "dipc", *argv, "--out", str(cut)], env=env)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if len(list(cut.glob("chunks/chunk-*.npy"))) >= 3:
+            break
+        time.sleep(0.02)
+    if proc.poll() is not None:
+        pytest.skip("the sweep finished before it could be killed")
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done = len(list(cut.glob("chunks/chunk-*.npy")))
+    assert 3 <= done < 48 and not (cut / "roa.csv").exists()
+    assert main([*argv, "--out", str(cut)]) == 0
+    assert files(cut) == files(ref)

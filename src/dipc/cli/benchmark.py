@@ -13,7 +13,8 @@ def register(sub) -> None:
         "benchmark",
         help="scored robustness benchmark: criteria over 21 severities, dfki-style scores",
         description="Sweep every criterion (model mismatch of each parameter, force noise, saturation, "
-        "force pulses, initial angles) over 21 severities for every controller and score them as the dfki "
+        "force pulses, initial angles, unmodelled viscous and Coulomb friction, actuator lag, sensor noise, "
+        "measurement delay) over 21 severities for every controller and score them as the dfki "
         "benchmark does (docs/robustness.md). Files with --out: benchmark.csv (one row per run with its seed "
         "and parameters), scores.csv, scores.md, benchmark_severity.png, summary.json, report.md.",
         epilog="Example: dipc benchmark --controller all --out bench/",
