@@ -346,6 +346,68 @@ register_table(Table("controller", "the control law: name and its parameters", _
 register_table(Table.of("simulation", "initial state, horizon, step, limits", _simulation_fields(), kwargs=True))
 
 
+def _realism_fields() -> tuple[Field, ...]:
+    """The fields of :class:`dipc.Realism` (``docs/realism.md``); every one off by default."""
+    return (
+        Field("tau_u", "float", "s", low=0.0, flag="--tau-u", help="actuator lag time constant (0: none)"),
+        Field("du_max", "float", "N/s", low=0.0, low_open=True, flag="--du-max", help="slew-rate limit of the force"),
+        Field("delay", "float", "s", low=0.0, flag="--delay", help="measurement delay, whole control periods"),
+        Field(
+            "noise_std",
+            "vector",
+            "",
+            low=0.0,
+            length=6,
+            scalar_ok=True,
+            flag="--noise-std",
+            help="sensor noise std, one value or six comma-separated (x0, x0_dot, phi1, phi1_dot, phi2, phi2_dot)",
+        ),
+        Field("quant_x0", "float", "m", low=0.0, low_open=True, flag="--quant-x0", help="encoder resolution of x0"),
+        Field(
+            "quant_phi",
+            "float",
+            "rad",
+            low=0.0,
+            low_open=True,
+            flag="--quant-phi",
+            help="encoder resolution of the angles",
+        ),
+        Field(
+            "velocity",
+            "str",
+            choices=("true", "diff"),
+            flag="--velocity",
+            help="velocities the controller sees: exact, or differenced measured positions",
+        ),
+        Field(
+            "velocity_cutoff",
+            "float",
+            "Hz",
+            low=0.0,
+            low_open=True,
+            flag="--velocity-cutoff",
+            help="low-pass cutoff of the differenced velocities (needs --velocity diff)",
+        ),
+    )
+
+
+def _build_realism(values: dict[str, Any]):
+    from .realism import Realism
+
+    return Realism(**values)
+
+
+register_table(
+    Table.of(
+        "realism",
+        "actuator lag and slew limit, measurement delay, sensor noise, quantisation, velocity estimation",
+        _realism_fields(),
+        kwarg="realism",
+        build=_build_realism,
+    )
+)
+
+
 # ---- files -----------------------------------------------------------------------------------
 
 #: Longest file name (one path component) and path accepted [characters].

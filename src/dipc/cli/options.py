@@ -275,7 +275,22 @@ def build_run(args) -> dict[str, Any]:
         elif table.kwarg is not None:
             _object_kwarg(spec, table, src)
     _record_every(spec, labels["record_every"])
+    _check_realism(spec, src)
     return spec
+
+
+def _check_realism(spec: dict[str, Any], src: _Source) -> None:
+    """The realism's delay against the run: a whole number of control periods, not longer than the run."""
+    realism = spec.get("realism")
+    if realism is None:
+        return
+    from ..config import periods_of
+
+    try:
+        realism.delay_periods(spec["dt"], periods_of(spec["t_final"], spec["dt"]))
+    except ValueError as exc:
+        where = "--delay" if getattr(src.args, "delay", None) is not None else src.where("realism", "delay")
+        raise CLIError(f"{where}: {str(exc).splitlines()[0]}") from None
 
 
 def _object_kwarg(spec: dict[str, Any], table, src: _Source) -> None:

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 
 from .animate import add_animation_options, check_animation_output, write_animation
-from .common import check_output_path, path_arg
+from .common import check_output_path, nonnegative_int, path_arg
 from .options import add_run_options, build_run
 
 
@@ -41,6 +41,12 @@ def register(sub) -> None:
         help="also draw the run as FILE.gif or FILE.mp4 (see dipc animate)",
     )
     add_animation_options(p)
+    p.add_argument(
+        "--seed",
+        type=nonnegative_int,
+        default=None,
+        help="seed of the sensor noise (--noise-std; default 0), recorded in the run's metadata",
+    )
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
     p.set_defaults(handler=run)
 
@@ -58,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
         check_animation_output(args.animate, "--animate", args.fps, args.speed, spec["t_final"])
     controller = spec.pop("controller")
     x0 = spec.pop("x0")
-    result = simulate(controller, x0, **spec)
+    result = simulate(controller, x0, seed=args.seed, **spec)
     if args.output:
         write_run(result, args.output)
     if args.plot:
