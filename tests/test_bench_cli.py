@@ -8,7 +8,7 @@ import pytest
 
 from dipc.cli import main
 
-NAMES = ["python-control", "solve_ivp", "numpy", "compiled", "compiled-batch"]
+NAMES = ["python-control", "solve_ivp", "numpy", "compiled", "compiled-realistic", "compiled-batch"]
 KEYS = {"method", "median_s_per_trajectory", "ns_per_step", "traj_steps_per_s"}
 
 
@@ -26,6 +26,7 @@ def test_bench_quick_json(tmp_path, capsys):
     for name in NAMES + ["dbsmc", "lqr", "smc", "share 1 kHz", "share 10 kHz"]:
         assert name in text.out
     assert "[bench]" in text.err  # progress on stderr
+    assert "the ideal compiled step (alternating; target <= 1.5x)" in text.out
 
 
 def test_bench_sizes_and_skip(tmp_path):
@@ -55,7 +56,12 @@ def test_bench_sizes_and_skip(tmp_path):
         )
         == 0
     )
-    assert [r["method"] for r in json.loads(out.read_text())] == ["solve_ivp", "compiled", "compiled-batch"]
+    assert [r["method"] for r in json.loads(out.read_text())] == [
+        "solve_ivp",
+        "compiled",
+        "compiled-realistic",
+        "compiled-batch",
+    ]
 
 
 @pytest.mark.parametrize(

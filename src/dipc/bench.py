@@ -25,6 +25,12 @@ from the ZOH trajectory shows it).  They are extra rows, not in ``--json``.
     ``dipc.simulate(..., method="numpy")``: the readable Python ZOH + RK4 loop.
 ``compiled``
     ``dipc.engine.simulate_one`` (what ``dipc.simulate`` uses): the same loop, compiled.
+``compiled-realistic``
+    The compiled single run with every effect of ``docs/realism.md`` on at once
+    (:data:`REALISTIC_FRICTION` in the plant, :func:`realistic`: actuator lag 5 ms, delay 2 ms,
+    sensor noise, differenced and low-pass filtered velocities, seed 1), alternating with the ideal
+    compiled run; the ratio of the two medians is printed (target: at most 1.5).  Its deviation
+    column is the realism's effect on the trajectory, not an error.
 ``compiled-batch``
     ``dipc.batch.simulate_batch`` of N copies (default 10^4), summaries only, on all cores, in
     lock-step lanes (SIMD across runs).  Alternating with it, the same batch with ``lanes=1``
@@ -57,9 +63,15 @@ __all__ = [
     "run_bench",
     "median_time",
     "steps_of",
+    "realistic",
+    "REALISTIC_FRICTION",
+    "REALISTIC_ROW",
 ]
 
-METHODS: tuple[str, ...] = ("python-control", "solve_ivp", "numpy", "compiled", "compiled-batch")
+METHODS: tuple[str, ...] = ("python-control", "solve_ivp", "numpy", "compiled", "compiled-realistic", "compiled-batch")
+#: The friction of the realistic row's plant (fields of DIPCParams).
+REALISTIC_FRICTION = {"b0": 0.5, "b1": 0.002, "b2": 0.002, "cf0": 0.3, "cf1": 0.001, "cf2": 0.001}
+REALISTIC_ROW = "compiled-realistic"
 #: The control period of the benchmark [s] (1 kHz).
 DT = 1e-3
 #: Columns of the angles, whose largest deviation from the ZOH reference each row reports.
@@ -168,6 +180,7 @@ class BenchReport:
     skipped: dict[str, str] = field(default_factory=dict)
     laws: list[LawCost] = field(default_factory=list)
     lanes: int = 0
+    realistic_ratio: float | None = None
     numba_version: str = ""
     threads: int = 0
 
@@ -329,6 +342,39 @@ def _time_compiled(loop: _Loop, s: BenchSettings, rep: BenchReport, log: Log) ->
     rep.rows.append(Timing("compiled", t, s.compiled_repeats, 0.0))
 
 
+def realistic():
+    """The realism of the ``compiled-realistic`` row."""
+    from .realism import Realism
+
+    return Realism(
+        tau_u=0.005, delay=0.002, noise_std=(1e-4, 0.0, 1e-4, 0.0, 1e-4, 0.0), velocity="diff", velocity_cutoff=100.0
+    )
+
+
+def _time_realistic(loop: _Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
+    """Every effect on (friction, lag, delay, noise, differenced velocities), alternating with the
+    ideal compiled run (10 pairs of ``compiled_repeats / 5`` runs each)."""
+    from . import engine
+
+    plant = loop.plant.replace(**REALISTIC_FRICTION)
+    real = realistic()
+    out = {}
+
+    def run_real():
+        out["r"] = engine.simulate_one(loop.ctrl, loop.x0, plant, loop.n, DT, 1, loop.zeros, None, None, real, 1)
+
+    run_real()  # compile / load
+    per = max(1, s.compiled_repeats // 5)
+    t_real, t_ideal = [], []
+    for i in range(10):
+        log(f"compiled-realistic: pair {i + 1}/10")
+        t_real.append(median_time(run_real, per))
+        t_ideal.append(median_time(loop.simulate_compiled, per))
+    tr, ti = statistics.median(t_real), statistics.median(t_ideal)
+    rep.rows.append(Timing(REALISTIC_ROW, tr, 10 * per, loop.deviation(out["r"][0])))
+    rep.realistic_ratio = tr / ti
+
+
 def _time_batch(loop: _Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
     """The lock-step lanes (the default) and one run at a time, alternating, on the same runs."""
     from .batch import simulate_batch
@@ -371,6 +417,7 @@ _TIMERS = {
     "solve_ivp": _time_solve_ivp,
     "numpy": _time_numpy,
     "compiled": _time_compiled,
+    REALISTIC_ROW: _time_realistic,
     "compiled-batch": _time_batch,
 }
 

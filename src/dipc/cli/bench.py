@@ -127,6 +127,11 @@ def print_ratios(rep) -> None:
             f"compiled-batch lanes speed-up: {lanes:.2f}x vs {LANES_ONE} "
             f"(the two alternate, {rep.settings.repeats} calls each)"
         )
+    if rep.realistic_ratio is not None:
+        print(
+            f"compiled-realistic (friction, actuator lag, delay, sensor noise, differenced velocities): "
+            f"{rep.realistic_ratio:.2f}x the ideal compiled step (alternating; target <= 1.5x)"
+        )
     for fast in ("compiled", "compiled-batch"):
         ratios = rep.speedups(fast)
         if rep.row(fast) is not None:
