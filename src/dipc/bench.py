@@ -191,9 +191,11 @@ class BenchReport:
         return [r.json_row(self.n_steps) for r in self.rows]
 
     def speedups(self, fast: str) -> list[tuple[str, float]]:
-        """``(method, time of method / time of fast)`` for every other row of :data:`METHODS`."""
+        """``(method, time of method / time of fast)`` for every other row of :data:`METHODS` (but the
+        realistic row: :attr:`realistic_ratio`)."""
         f = self.row(fast)
-        return [] if f is None else [(r.method, r.seconds / f.seconds) for r in self.rows if r.method != fast]
+        others = [r for r in self.rows if r.method not in (fast, REALISTIC_ROW)]  # that one has its own ratio
+        return [] if f is None else [(r.method, r.seconds / f.seconds) for r in others]
 
     def lanes_speedup(self) -> float | None:
         a, b = self.row("compiled-batch"), self.row(LANES_ONE)
