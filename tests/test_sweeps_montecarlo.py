@@ -64,6 +64,8 @@ def test_montecarlo_cli_files_and_counts(tmp_path):
         (["--inertia-uncertainty", "-0.1"], "--inertia-uncertainty"),
         (["--x0-spread", "-1"], "--x0-spread"),
         (["--friction-range", "0.2,0.1"], "--friction-range"),
+        (["--lag-range", "0.1,0"], "--lag-range"),
+        (["--sensor-noise-range", "nan,1"], "--sensor-noise-range"),
     ],
 )
 def test_bad_input(tmp_path, capsys, argv, option):
@@ -89,3 +91,25 @@ def test_friction_range_draws_the_plant_friction_only():
         assert drawn[name].min() >= 0.1 and drawn[name].max() <= 0.3
         assert [getattr(p, name) for p in rs.plants] == drawn[name].tolist()
     assert not rs.controllers[0].model.has_friction
+
+
+def test_realism_ranges_are_drawn_per_case_and_keep_the_plant_draws():
+    unc = Uncertainty(mass=0.2, lag=(0.0, 0.02), delay=(0.0, 0.01), sensor_noise=(0.0, 0.001))
+    rs, drawn = montecarlo_runset([dipc.LQR(), dipc.SMC()], n=30, uncertainty=unc, seed=4)
+    plain = montecarlo_runset([dipc.LQR()], n=30, uncertainty=Uncertainty(mass=0.2), seed=4)[1]
+    assert np.array_equal(drawn["m_c"], plain["m_c"])  # the realism draws leave the plant draws alone
+    assert np.all((drawn["tau_u"] >= 0) & (drawn["tau_u"] <= 0.02))
+    assert np.allclose(drawn["delay"] / 1e-3, np.round(drawn["delay"] / 1e-3))
+    assert [r.tau_u for r in rs.realisms] == drawn["tau_u"].tolist()
+    assert np.array_equal(rs.realism[:30], rs.realism[30:]) and np.array_equal(rs.seeds[:30], rs.seeds[30:])
+    res = montecarlo([dipc.LQR()], n=4, uncertainty=unc, seed=4, t_final=2.0)
+    i = 2
+    one = dipc.simulate_batch(
+        dipc.LQR(),
+        res.runset.x0[i],
+        params=res.runset.plants[i],
+        realism=res.runset.realisms[i],
+        seeds=[res.runset.seeds[i]],
+        t_final=2.0,
+    )
+    assert one.x_final[0].tolist() == res.results[i, 2:8].tolist()

@@ -32,6 +32,14 @@ def register(sub) -> None:
         )
     p.add_argument("--friction-range", default=None, metavar="A,B", help="viscous b0, b1, b2 each U(A, B)")
     p.add_argument("--x0-spread", type=finite_float, default=0.0, metavar="S", help="phi1, phi2 each + U(-S, S) rad")
+    p.add_argument("--lag-range", default=None, metavar="A,B", help="actuator lag tau_u ~ U(A, B) s")
+    p.add_argument("--delay-range", default=None, metavar="A,B", help="measurement delay ~ U(A, B) s (whole periods)")
+    p.add_argument(
+        "--sensor-noise-range",
+        default=None,
+        metavar="A,B",
+        help="sensor noise std s ~ U(A, B) on x0, phi1, phi2 and 10 s on the rates",
+    )
     p.set_defaults(handler=run)
 
 
@@ -56,12 +64,17 @@ def run(args: argparse.Namespace) -> int:
             inertia=args.inertia_uncertainty,
             friction=parse_pair(args.friction_range, "--friction-range"),
             x0_spread=args.x0_spread,
+            lag=parse_pair(args.lag_range, "--lag-range"),
+            delay=parse_pair(args.delay_range, "--delay-range"),
+            sensor_noise=parse_pair(args.sensor_noise_range, "--sensor-noise-range"),
         )
     except ValueError as exc:
         raise CLIError(str(exc)) from None
     if unc.friction is not None and not engine_models_friction():
         raise CLIError("--friction-range: not available yet (the batch engine does not model plant friction)")
     spec = resolve_sweep(args)
+    if unc.has_realism and spec.get("realism") is not None:
+        raise CLIError("--lag-range/--delay-range/--sensor-noise-range: not together with the realism options")
     out = sweep_dir("montecarlo", args)
     if out is not None:
         out.open(MC_OUTPUTS + ("summary.json", "report.md"))

@@ -12,10 +12,15 @@ option                 distribution
 ``inertia=r``          ``J1, J2`` each times ``U(1 - r, 1 + r)``
 ``friction=(a, b)``    viscous ``b0, b1, b2`` each ``U(a, b)`` [N s/m, N m s/rad]
 ``x0_spread=s``        ``phi1, phi2`` each plus ``U(-s, s)`` rad around the base initial state
+``lag=(a, b)``         actuator lag ``tau_u ~ U(a, b)`` s (:class:`dipc.Realism`)
+``delay=(a, b)``       measurement delay ``U(a, b)`` s, rounded to whole control periods
+``sensor_noise=(a, b)`` sensor noise std ``s ~ U(a, b)`` on ``x0, phi1, phi2`` and ``10 s`` on the
+                       rates (the sensor noise itself seeded per case, the same for every controller)
 =====================  ===================================================================
 
-The draws are taken in this fixed layout whatever the options, so a run's draws depend only on
-the seed and its index.
+The plant and state draws are taken in this fixed layout whatever the options (one row of 12
+uniforms per case from ``default_rng(seed)``), the realism draws from ``default_rng([seed, 1])``
+(3 per case), so a run's draws depend only on the seed and its index.
 """
 
 from __future__ import annotations
@@ -58,6 +63,13 @@ class Uncertainty:
     inertia: float = 0.0
     friction: tuple[float, float] | None = None
     x0_spread: float = 0.0
+    lag: tuple[float, float] | None = None
+    delay: tuple[float, float] | None = None
+    sensor_noise: tuple[float, float] | None = None
+
+    @property
+    def has_realism(self) -> bool:
+        return any(r is not None for r in (self.lag, self.delay, self.sensor_noise))
 
     def __post_init__(self) -> None:
         for name, opt in (
@@ -70,10 +82,17 @@ class Uncertainty:
                 raise ValueError(f"{opt} must be in [0, 1), got {v!r}")
         if not (math.isfinite(self.x0_spread) and self.x0_spread >= 0):
             raise ValueError(f"--x0-spread must be a non-negative number, got {self.x0_spread!r}")
-        if self.friction is not None:
-            a, b = self.friction
-            if not (math.isfinite(a) and math.isfinite(b) and 0 <= a <= b):
-                raise ValueError(f"--friction-range must be 0 <= A <= B, got {a!r},{b!r}")
+        for name, opt in (
+            ("friction", "--friction-range"),
+            ("lag", "--lag-range"),
+            ("delay", "--delay-range"),
+            ("sensor_noise", "--sensor-noise-range"),
+        ):
+            r = getattr(self, name)
+            if r is not None:
+                a, b = r
+                if not (math.isfinite(a) and math.isfinite(b) and 0 <= a <= b):
+                    raise ValueError(f"{opt} must be 0 <= A <= B, got {a!r},{b!r}")
 
 
 def montecarlo_runset(
@@ -109,6 +128,19 @@ def montecarlo_runset(
         plants.append(base.replace(**ch))
     ctrls, names = named_controllers(controllers)
     k = len(ctrls)
+    real = _realism_draws(unc, n, int(seed), float(settings.get("dt", 1e-3)), drawn)
+    if real is None:
+        realism_fields = realism_kw(realism, n, k, seed)
+    else:
+        if realism is not None:
+            raise ValueError("montecarlo: give a shared realism or realism ranges, not both")
+        from ..batch import derive_seeds
+
+        realism_fields = {
+            "realisms": real,
+            "realism": np.tile(np.arange(n, dtype=np.int64), k),
+            "seeds": np.tile(derive_seeds(int(seed), n), k),
+        }
     rs = RunSet(
         controllers=ctrls,
         names=names,
@@ -116,10 +148,38 @@ def montecarlo_runset(
         x0=np.tile(x0s, (k, 1)),
         plants=tuple(plants),
         plant=np.tile(np.arange(n, dtype=np.int64), k),
-        **realism_kw(realism, n, k, seed),
+        **realism_fields,
         **settings,
     )
     return rs, drawn
+
+
+def _realism_draws(unc: Uncertainty, n: int, seed: int, dt: float, drawn: dict) -> tuple | None:
+    """Per-case :class:`dipc.Realism` from the realism ranges (None without any); adds the drawn values."""
+    if not unc.has_realism:
+        return None
+    from ..realism import Realism
+
+    u = np.random.default_rng([seed, 1]).random((n, 3))
+    cols = {}
+    for j, (name, r) in enumerate((("tau_u", unc.lag), ("delay", unc.delay), ("sensor_noise", unc.sensor_noise))):
+        if r is not None:
+            cols[name] = r[0] + (r[1] - r[0]) * u[:, j]
+    if "delay" in cols:
+        cols["delay"] = np.round(cols["delay"] / dt) * dt
+    drawn.update(cols)
+    out = []
+    for i in range(n):
+        kw = {}
+        if "tau_u" in cols:
+            kw["tau_u"] = float(cols["tau_u"][i])
+        if "delay" in cols:
+            kw["delay"] = float(cols["delay"][i])
+        if "sensor_noise" in cols:
+            s = float(cols["sensor_noise"][i])
+            kw["noise_std"] = (s, 10 * s, s, 10 * s, s, 10 * s)
+        out.append(Realism(**kw))
+    return tuple(out)
 
 
 @dataclass(frozen=True, eq=False)
