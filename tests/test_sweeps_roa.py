@@ -178,3 +178,19 @@ def test_killed_roa_resumes_to_the_same_bytes(tmp_path):
     assert 3 <= done < 48 and not (cut / "roa.csv").exists()
     assert main([*argv, "--out", str(cut)]) == 0
     assert files(cut) == files(ref)
+
+
+def test_set_goes_to_the_controllers_that_have_the_parameter():
+    from dipc.cli import build_parser
+    from dipc.cli.sweep_options import resolve_sweep
+
+    args = build_parser().parse_args(["roa", "--controller", "all", "--set", "dbsmc:c2=7", "--set", "den_min=0.07"])
+    spec = resolve_sweep(args)
+    c = spec["controllers"]
+    assert list(c) == ["dbsmc", "lqr", "smc"]
+    assert c["dbsmc"].c2 == 7.0 and c["smc"].den_min == 0.07
+    assert c["dbsmc"].model == c["lqr"].model == dipc.DIPCParams()
+    assert spec["t_final"] == 20.0  # the sweeps' default horizon
+    bad = build_parser().parse_args(["roa", "--controller", "lqr", "--set", "dbsmc:c2=7"])
+    with pytest.raises(Exception, match="not selected"):
+        resolve_sweep(bad)
