@@ -13,9 +13,9 @@ phi*_dot   0.5 rad/s at rest
 =========  =======  =====================================================================
 
 The sweeps run 20 s by default, not 10 s: the paper's DB-SMC has a slow cart mode
-(``-0.206 +/- 0.223j``, a 2 % settling estimate of 19 s, docs/controllers.md); after 10 s its cart
-still moves at up to 0.75 m/s from starts it recovers from, after 20 s at under 0.04 m/s.  The
-band and horizon are options (``--success-band NAME=VALUE``, ``--t-final``).
+(``-0.206 +/- 0.223j``, a 2 % settling estimate of 19 s, docs/controllers.md), so after 10 s its
+cart is still moving back from most starts it recovers from (docs/robustness.md compares the two
+horizons).  The band and horizon are options (``--success-band NAME=VALUE``, ``--t-final``).
 
 ``kept-up``: every run that did not fail counts, wherever it ends.
 """
