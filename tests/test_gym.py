@@ -34,10 +34,11 @@ def drive(env, controller, n, x0=None, seed=0):
     return np.array(xs), infos
 
 
-def test_check_env_passes_without_warnings():
+@pytest.mark.parametrize("realism", [None, dipc.Realism(noise_std=1e-3, delay=0.02, tau_u=0.01)])
+def test_check_env_passes_without_warnings(realism):
     from gymnasium.utils.env_checker import check_env
 
-    env = gymnasium.make("dipc/DIPC-v0")
+    env = gymnasium.make("dipc/DIPC-v0", realism=realism)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # any warning of the checker fails the test
         check_env(env.unwrapped)
@@ -107,6 +108,58 @@ def test_env_equals_simulate_with_seeded_start_and_noise():
     assert not np.array_equal(xs2[0], x0) and infos2[0][3]["disturbance"] != infos[0][3]["disturbance"]
 
 
+REALISMS = [
+    dipc.Realism(tau_u=0.02),
+    dipc.Realism(tau_u=0.01, du_max=400.0),
+    dipc.Realism(delay=0.02),
+    dipc.Realism(noise_std=(1e-3, 1e-2, 1e-3, 1e-2, 1e-3, 1e-2), quant_x0=1e-4, quant_phi=1e-3),
+    dipc.Realism(velocity="diff", velocity_cutoff=20.0, delay=0.01, tau_u=0.01, noise_std=1e-4),
+]
+
+
+@pytest.mark.parametrize(
+    "realism",
+    REALISMS,
+    ids=lambda r: ",".join(f"{k}" for k, v in r.to_dict().items() if v not in (0.0, None, "true", [0.0] * 6)),
+)
+def test_env_equals_simulate_with_realism_and_friction(realism):
+    """With actuator and sensor effects and a plant with friction, the env's true states are
+    dipc.simulate's x and its observations the measurements y, bit for bit (same seed)."""
+    plant = dipc.DIPCParams(b0=0.2, b1=0.002, cf0=0.1)
+    env = gymnasium.make("dipc/DIPC-v0", params=plant, realism=realism)
+    base = env.unwrapped
+    ctrl = dipc.make_controller("dbsmc")
+    obs, info = env.reset(seed=9, options={"state": paper_x0()})
+    observations, states = [obs], [info["state"]]
+    for k in range(150):
+        obs, _, terminated, _, info = env.step(np.array([ctrl(k * base.dt, obs) / base.max_force]))
+        observations.append(obs)
+        states.append(info["state"])
+        if terminated:
+            break
+    ref = dipc.simulate(
+        ctrl,
+        paper_x0(),
+        params=plant,
+        t_final=1.5,
+        dt=base.dt,
+        substeps=base.substeps,
+        u_max=base.max_force,
+        track_limit=base.track_limit,
+        realism=realism,
+        seed=9,
+        method="numpy",
+    )
+    n = len(states)
+    assert ref.x.shape[0] == n
+    assert np.array_equal(np.array(states), ref.x)
+    if realism.has_sensor:
+        assert np.array_equal(np.array(observations), ref.y)
+        assert not np.array_equal(np.array(observations), ref.x)
+    else:
+        assert np.array_equal(np.array(observations), ref.x)
+
+
 def test_reset_seed_determinism_and_start_noise():
     env = gymnasium.make("dipc/DIPC-v0", init_noise=0.02)
     a, _ = env.reset(seed=3)
@@ -170,7 +223,7 @@ def test_plant_and_options_reach_the_env():
     ("kwargs", "needle"),
     [
         ({"realism": object()}, "realism"),
-        ({"realism": dipc.Realism(tau_u=0.01)}, "realism"),
+        ({"realism": dipc.Realism(delay=0.015)}, "delay"),
         ({"dt": -1.0}, "dt"),
         ({"max_force": 0.0}, "max_force"),
         ({"track_limit": float("nan")}, "track_limit"),

@@ -39,6 +39,7 @@ __all__ = [
     "FALL_ANGLE",
     "controller_info",
     "sample_disturbance",
+    "RealismLoop",
 ]
 
 STATUS_OK = "ok"
@@ -364,6 +365,11 @@ class _Loop:
         u4 = kernels.actuator_at(u1, ucmd, h, rp[kernels.RL_TAU], rp[kernels.RL_DUMAX], rp[kernels.RL_EF])
         self.u_state = u4
         return u1, u2, u4
+
+
+#: The sensor and actuator state of the numpy loop, public for drivers that step the loop one
+#: period at a time with the same kernels (the Gymnasium environment, :mod:`dipc.gym`).
+RealismLoop = _Loop
 
 
 def _simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limit, realism=None, seed=0):

@@ -4,7 +4,9 @@ One env step is one control period ``dt`` of :func:`dipc.simulate`: the force is
 hold) and the plant is integrated by ``substeps`` RK4 steps of the kernels, through the simulator
 itself (a one-period ``dipc.simulate(..., method="numpy")`` call from the current state), so for
 the same controller, start and disturbance the env and ``dipc.simulate`` give the same trajectory
-bit for bit.  See ``docs/animation-gym-interop.md`` for the tables of the observation, the action
+bit for bit.  With a non-ideal :class:`dipc.Realism` the sensor and actuator carry state from one
+period to the next, so the env keeps simulate's :class:`dipc.simulate.RealismLoop` for the episode
+and steps it with the same kernels in the same order (also bit for bit, tested).  See ``docs/animation-gym-interop.md`` for the tables of the observation, the action
 and the reward.
 """
 
@@ -20,7 +22,7 @@ from gymnasium import spaces
 
 from .. import kernels
 from ..params import DIPCParams
-from ..simulate import simulate
+from ..simulate import RealismLoop, simulate
 from ..tables import STATE_NAMES, Status
 
 __all__ = ["DIPCEnv", "DEFAULT_REWARD_WEIGHTS", "OBS_HEADROOM"]
@@ -51,7 +53,7 @@ class DIPCEnv(gymnasium.Env):
         Additive force on the cart [N] as in :func:`dipc.simulate`: a callable is sampled at the
         step instants ``k dt``; an array holds one sample per step (0 beyond its end); a name of
         :data:`dipc.disturbances.DISTURBANCES` is generated each episode over
-        ``disturbance_steps`` steps by :func:`dipc.disturbances.make_disturbance` with
+        ``episode_steps`` steps by :func:`dipc.disturbances.make_disturbance` with
         ``disturbance_params`` and the episode's seed (the ``reset`` seed, else one drawn from
         ``np_random``).
     initial_state : array_like (6,), optional
@@ -60,9 +62,14 @@ class DIPCEnv(gymnasium.Env):
         Half-width of the uniform start perturbation of every state component (default 0.05).
     reward_weights : dict, optional
         Overrides of :data:`DEFAULT_REWARD_WEIGHTS`.
+    episode_steps : int
+        Length of an episode's generated signals (a named disturbance; the realism loop's
+        horizon, against which its delay is checked), default 1000 = the registered time limit.
     realism : dipc.Realism or None
-        The non-plant effects.  **Pending**: ``dipc.simulate`` does not apply them yet (issue 10),
-        so only an ideal ``Realism()`` (or ``None``) is accepted for now.
+        Actuator lag and slew limit, measurement delay, sensor noise, quantisation and velocity
+        estimation, as in :func:`dipc.simulate` (the noise seeded by the episode's seed).  With a
+        sensor effect the observation is the *measurement* (what a controller would see); the
+        true state is in ``info["state"]`` and drives the reward and the termination.
     render_mode : {None, "rgb_array", "human"}
     """
 
@@ -78,7 +85,7 @@ class DIPCEnv(gymnasium.Env):
         track_limit: float | None = 1.0,
         disturbance: None | str | Callable[[float], float] | np.ndarray = None,
         disturbance_params: dict[str, float] | None = None,
-        disturbance_steps: int = 1000,
+        episode_steps: int = 1000,
         initial_state=None,
         init_noise: float = 0.05,
         reward_weights: dict[str, float] | None = None,
@@ -113,7 +120,9 @@ class DIPCEnv(gymnasium.Env):
             raise ValueError(
                 f"reward_weights: unknown term(s) {', '.join(unknown)}; valid: {', '.join(DEFAULT_REWARD_WEIGHTS)}"
             )
-        self._disturbance_spec = _check_disturbance(disturbance, disturbance_params, disturbance_steps)
+        self._disturbance_spec = _check_disturbance(disturbance, disturbance_params, episode_steps)
+        self._episode_steps = episode_steps
+        self.realism.delay_periods(self.dt, episode_steps)  # a whole number of env steps
         self.metadata = {**type(self).metadata, "render_fps": _fps(self.dt)}
         self.render_mode = render_mode
 
@@ -127,6 +136,7 @@ class DIPCEnv(gymnasium.Env):
         self.steps = 0
         self.force = 0.0
         self._d = np.zeros(0)
+        self._loop = None
         self._scene = None
         self._window = None
 
@@ -146,9 +156,12 @@ class DIPCEnv(gymnasium.Env):
         self.state, self.steps, self.force = x, 0, 0.0
         episode_seed = seed if seed is not None else int(self.np_random.integers(2**31 - 1))
         self._d = self._episode_disturbance(episode_seed)
+        self._loop = None
+        if not self.realism.is_ideal:  # the sensor and actuator state of dipc.simulate's loop
+            self._loop = RealismLoop(self.realism, x, self._episode_steps, self.dt, self.substeps, episode_seed)
         if self.render_mode == "human":
             self._show()
-        return self.state.copy(), {"t": 0.0, "seed": episode_seed}
+        return self._observe(), {"t": 0.0, "seed": episode_seed, "state": self.state.copy()}
 
     def step(self, action):
         a = float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
@@ -157,8 +170,32 @@ class DIPCEnv(gymnasium.Env):
         a = min(max(a, -1.0), 1.0)
         self.force = a * self.max_force
         d = self._disturbance_at(self.steps)
+        if self._loop is not None:
+            applied = self._advance_realism(self.force, d)
+        else:
+            applied = self._advance(self.force, d)
+        self.steps += 1
+        status = Status(kernels.failure_code(self.state, -1.0 if self.track_limit is None else self.track_limit))
+        terminated = status != Status.OK
+        terms = self.reward_terms(self.state, a, terminated)
+        info = {
+            "t": self.steps * self.dt,
+            "state": self.state.copy(),
+            "force": self.force,
+            "disturbance": d,
+            "applied_force": applied,
+            "status": status.label,
+            "reason": status.reason,
+            "reward_terms": terms,
+        }
+        if self.render_mode == "human":
+            self._show()
+        return self._observe(), float(sum(terms.values())), terminated, False, info
+
+    def _advance(self, force: float, d: float) -> float:
+        """One control period of :func:`dipc.simulate` itself from the current state; the applied force."""
         run = simulate(
-            _Hold(self.force),
+            _Hold(force),
             self.state,
             params=self.params,
             t_final=self.dt,
@@ -169,22 +206,32 @@ class DIPCEnv(gymnasium.Env):
             method="numpy",
         )
         self.state = np.array(run.x[-1])
-        self.steps += 1
-        status = Status(kernels.failure_code(self.state, -1.0 if self.track_limit is None else self.track_limit))
-        terminated = status != Status.OK
-        terms = self.reward_terms(self.state, a, terminated)
-        info = {
-            "t": self.steps * self.dt,
-            "force": self.force,
-            "disturbance": d,
-            "applied_force": self.force + d,
-            "status": status.label,
-            "reason": status.reason,
-            "reward_terms": terms,
-        }
-        if self.render_mode == "human":
-            self._show()
-        return self.state.copy(), float(sum(terms.values())), terminated, False, info
+        return force + d
+
+    def _advance_realism(self, force: float, d: float) -> float:
+        """One control period with the actuator of :class:`dipc.simulate.RealismLoop`, as the loop of
+        ``dipc.simulate(..., realism=...)`` runs it (the same kernels in the same order)."""
+        loop, h = self._loop, self.dt / self.substeps
+        P = self.params.as_array()
+        F = self.params.friction() if self.params.has_friction else None
+        x = self.state
+        if loop.act:  # the force lags the command; the disturbance adds to the applied force
+            applied = loop.u_state + d
+            for _ in range(self.substeps):
+                u1, u2, u4 = loop.forces(force, h)
+                x = np.array(kernels.rk4_step3(x, u1 + d, u2 + d, u4 + d, P, F, h))
+        else:
+            applied = force + d
+            for _ in range(self.substeps):
+                x = np.array(kernels.rk4_step3(x, applied, applied, applied, P, F, h))
+        self.state = x
+        return applied
+
+    def _observe(self) -> np.ndarray:
+        """What the agent sees: the state, or with sensor effects the measurement of this sample."""
+        if self._loop is None or not self._loop.sens:
+            return self.state.copy()
+        return np.asarray(self._loop.observe(self.steps, self.state), dtype=np.float64).copy()
 
     def reward_terms(self, x: np.ndarray, action: float, terminated: bool) -> dict[str, float]:
         """The reward's terms; the reward is their sum.
@@ -289,10 +336,6 @@ def _check_realism(realism):
         return Realism()
     if not isinstance(realism, Realism):
         raise ValueError(f"realism must be a dipc.Realism or None, got {type(realism).__name__}")
-    if not realism.is_ideal:
-        raise ValueError(
-            "realism: dipc.simulate does not apply the Realism effects yet (issue 10); only Realism() for now"
-        )
     return realism
 
 
@@ -305,7 +348,7 @@ def _check_disturbance(disturbance, params, steps):
     from ..disturbances import DISTURBANCES
 
     if not (isinstance(steps, int) and steps >= 1):
-        raise ValueError(f"disturbance_steps must be an integer >= 1, got {steps!r}")
+        raise ValueError(f"episode_steps must be an integer >= 1, got {steps!r}")
     if params is not None and not isinstance(disturbance, str):
         raise ValueError("disturbance_params needs a disturbance name")
     if disturbance is None:
