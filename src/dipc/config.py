@@ -108,6 +108,7 @@ class Field:
     help: str = ""
     nullable: bool = False
     scalar_ok: bool = False
+    metavar: str | None = None
 
     # -- text for messages and --help --
     def range_text(self) -> str:
@@ -326,6 +327,7 @@ def _simulation_fields() -> tuple[Field, ...]:
             default=1,
             flag="--record-every",
             help="store every K-th control period (and the last), for long runs",
+            metavar="K",
         ),
         Field("u_max", "float", "N", low=0.0, low_open=True, flag="--u-max", help="actuator saturation"),
         Field("track_limit", "float", "m", low=0.0, low_open=True, flag="--track-limit", help="cart track half-length"),

@@ -105,6 +105,7 @@ def add_run_options(p) -> None:
                 kw["choices"] = f.choices
             else:
                 kw["type"] = flag_type(f)
+                kw["metavar"] = f.metavar or {"int": "N", "vector": "A,B,..."}.get(f.kind, "NUM")
             p.add_argument(f.flag, **kw)
     p.add_argument(
         "--config",
