@@ -313,3 +313,30 @@ def test_scalar_or_vector_field():
     for bad in (True, [1, 2], -1.0, "x"):
         with pytest.raises(config.ConfigError):
             f.check(bad, "w")
+
+
+# ---- --backend, and --method its deprecated name
+
+
+def backend_of(path) -> str:
+    import json
+
+    integration = json.loads(path.read_text())["metadata"]["integration"]
+    return integration.get("backend", integration.get("engine"))
+
+
+def test_backend_and_its_deprecated_name(tmp_path, capsys):
+    out = tmp_path / "r.json"
+    args = ["simulate", "--quiet", "--controller", "dbsmc", "--t-final", "0.01", "--output", str(out)]
+    code, lines = run([*args, "--backend", "numpy"], capsys)
+    assert code == 0 and lines == []
+    assert backend_of(out) == "numpy"
+    code, lines = run([*args, "--method", "numpy"], capsys)
+    assert code == 0 and len(lines) == 1 and "--method is deprecated; use --backend" in lines[0]
+    assert backend_of(out) == "numpy"
+    cfg = toml(tmp_path, '[simulation]\nmethod = "numpy"\n')
+    code, lines = run([*args, "--config", cfg], capsys)
+    assert code == 0 and len(lines) == 1 and "[simulation] method is deprecated; use" in lines[0]
+    assert "[simulation] backend" in lines[0]
+    one_error([*args, "--method", "numpy", "--backend", "compiled"], capsys, "--method", "--backend")
+    one_error([*args, "--backend", "fast"], capsys, "--backend")

@@ -109,6 +109,7 @@ class Field:
     nullable: bool = False
     scalar_ok: bool = False
     metavar: str | None = None
+    alias_of: str | None = None  # a deprecated name of that field (one release)
 
     # -- text for messages and --help --
     def range_text(self) -> str:
@@ -305,6 +306,8 @@ def _controller_fields(raw: Mapping[str, Any]) -> tuple[Field, ...]:
     return (name_field, *params.values())
 
 
+#: The values of ``[simulation] backend`` / ``--backend``.
+BACKENDS: tuple[str, ...] = ("auto", "compiled", "numpy")
 _UNIT_OF_STATE = {"x0": "m", "x0_dot": "m/s", "phi1": "rad", "phi1_dot": "rad/s", "phi2": "rad", "phi2_dot": "rad/s"}
 
 
@@ -332,12 +335,20 @@ def _simulation_fields() -> tuple[Field, ...]:
         Field("u_max", "float", "N", low=0.0, low_open=True, flag="--u-max", help="actuator saturation"),
         Field("track_limit", "float", "m", low=0.0, low_open=True, flag="--track-limit", help="cart track half-length"),
         Field(
+            "backend",
+            "str",
+            choices=BACKENDS,
+            default="auto",
+            flag="--backend",
+            help="simulation backend: the compiled engine, the numpy loop, or auto (compiled where it can)",
+        ),
+        Field(
             "method",
             "str",
-            choices=("auto", "numpy", "compiled"),
-            default="auto",
+            choices=BACKENDS,
             flag="--method",
-            help="simulation path",
+            help="deprecated name of --backend (one release)",
+            alias_of="backend",
         ),
     )
 

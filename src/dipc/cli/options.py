@@ -251,7 +251,26 @@ def _table_values(src: _Source, name: str) -> tuple[dict[str, Any], dict[str, st
             given.add(f.name)
         else:
             values[f.name], labels[f.name] = f.default, f.flag or src.where(name, f.name)
+    for f in TABLES[name].fields({}):
+        if f.alias_of is not None:
+            _resolve_alias(f, values, labels, given)
     return values, labels, given
+
+
+def _resolve_alias(f: Field, values: dict[str, Any], labels: dict[str, str], given: set[str]) -> None:
+    """A deprecated name (``--method``, ``[simulation] method``) sets its field with a warning."""
+    target = str(f.alias_of)
+    value = values.pop(f.name)
+    label = labels.pop(f.name)
+    if f.name not in given:
+        return
+    given.discard(f.name)
+    if target in given and values[target] != value:
+        raise CLIError(f"{label}: deprecated name of {labels[target]}, which says {values[target]!r}; give only one")
+    instead = labels[target] if label.startswith("--") else label.removesuffix(f.name) + target
+    warnings.warn(f"{label} is deprecated; use {instead}", DeprecationWarning, stacklevel=2)
+    values[target] = value
+    given.add(target)
 
 
 def build_run(args) -> dict[str, Any]:
@@ -277,6 +296,7 @@ def build_run(args) -> dict[str, Any]:
             _object_kwarg(spec, table, src)
     _record_every(spec, labels["record_every"])
     _check_realism(spec, src)
+    _backend_keyword(spec)
     return spec
 
 
@@ -292,6 +312,14 @@ def _check_realism(spec: dict[str, Any], src: _Source) -> None:
     except ValueError as exc:
         where = "--delay" if getattr(src.args, "delay", None) is not None else src.where("realism", "delay")
         raise CLIError(f"{where}: {str(exc).splitlines()[0]}") from None
+
+
+def _backend_keyword(spec: dict[str, Any]) -> None:
+    """``backend=`` for :func:`dipc.simulate`; ``method=`` for a simulate of before the rename."""
+    from ..simulate import simulate
+
+    if "backend" not in inspect.signature(simulate).parameters:
+        spec["method"] = spec.pop("backend")
 
 
 def _object_kwarg(spec: dict[str, Any], table, src: _Source) -> None:

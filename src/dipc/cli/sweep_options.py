@@ -167,6 +167,7 @@ def resolve_sweep(args) -> dict:
     state_given = any(getattr(args, k) is not None for k, _ in STATE_OPTS) or any(
         k in cfg.get("simulation", {}) for k, _ in STATE_OPTS
     )
+    spec.pop("backend", None)
     spec.pop("method", None)
     return {"controllers": dict(zip(names, ctrls)), "success": success, "state_given": state_given, **spec}
 

@@ -103,8 +103,9 @@ def build_problem(args: argparse.Namespace):
     for key, opt in STATE_OPTS:
         if getattr(args, key) is not None:
             raise CLIError(f"--{opt}: dipc tune takes its initial states from the scenario set (docs/tuning.md)")
-    if args.method not in (None, "compiled"):
-        raise CLIError("--method: dipc tune always runs on the compiled batch engine")
+    for opt, value in (("--backend", args.backend), ("--method", args.method)):
+        if value not in (None, "compiled"):
+            raise CLIError(f"{opt}: dipc tune always runs on the compiled batch engine")
     spec = build_run(args)
     controller = spec["controller"]
     if controller.name == "none":
