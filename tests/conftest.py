@@ -10,9 +10,8 @@ import numpy as np
 import pytest
 
 import dipc
-
-#: Paper initial condition of section 4: x0 = 0, phi1 = pi/12, phi2 = 0.1 (velocities zero).
-PAPER_X0 = np.array([0.0, 0.0, np.pi / 12, 0.0, 0.1, 0.0])
+from dipc.tables import PAPER_X0  # noqa: F401 (PAPER_X0 re-exported for the tests)
+from dipc.tables import paper_x0 as _paper_x0
 
 
 @pytest.fixture
@@ -29,7 +28,8 @@ def params() -> dipc.DIPCParams:
 
 @pytest.fixture
 def paper_x0() -> np.ndarray:
-    return PAPER_X0.copy()
+    """The paper's initial state of section 4 (:data:`dipc.tables.PAPER_X0`), a fresh array."""
+    return _paper_x0()
 
 
 @pytest.fixture

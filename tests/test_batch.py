@@ -11,8 +11,9 @@ import dipc
 from dipc import engine
 from dipc.analysis.metrics import run_metrics
 from dipc.batch import KernelDisturbance, derive_seeds, simulate_batch, stack_controllers
+from dipc.tables import paper_x0
 
-PAPER_X0 = np.array([0.0, 0.0, np.pi / 12, 0.0, 0.1, 0.0])
+PAPER_X0 = paper_x0()
 
 
 def _x0s(n=5):
@@ -49,7 +50,7 @@ def test_batch_equals_single_path_and_numpy_metrics(name):
     res = simulate_batch(c, x0s, disturbance=d, summaries_only=False, **kw)
     assert len(res) == len(x0s)
     for i in range(len(x0s)):
-        single = dipc.simulate(c, x0s[i], disturbance=d[i], method="numpy", **kw)
+        single = dipc.simulate(c, x0s[i], disturbance=d[i], backend="numpy", **kw)
         k = int(res.k_last[i])
         assert res.status_names[i] == single.status
         assert (single.t_fail is None and np.isnan(res.t_fail[i])) or single.t_fail == res.t_fail[i]
@@ -67,7 +68,7 @@ def test_batch_equals_single_path_and_numpy_metrics(name):
 
 def test_summaries_match_direct_numpy_computation():
     """Independent of dipc.analysis: the docs/metrics.md formulas on the full arrays."""
-    r = dipc.simulate(dipc.DBSMC(), PAPER_X0, t_final=3.0, method="compiled")
+    r = dipc.simulate(dipc.DBSMC(), PAPER_X0, t_final=3.0, backend="compiled")
     b = simulate_batch(dipc.DBSMC(), PAPER_X0, t_final=3.0)
     dt, t, u = 1e-3, r.t, r.u[:-1]
     N = len(t) - 1
@@ -91,18 +92,12 @@ def test_summaries_match_direct_numpy_computation():
     assert _close(np.sum(np.abs(np.diff(u))) / (N * dt), b.metrics["chattering"][0])
 
 
-def test_metric_names_match_analysis():
-    from dipc.analysis.metrics import metric_names
-
-    assert engine.metric_names() == metric_names()
-
-
 def test_per_run_params_gains_and_mixed_kinds():
     plants = [dipc.DIPCParams(), dipc.DIPCParams().replace(m_c=1.3)]
     ctrls = [dipc.DBSMC(c2=6.0), dipc.LQR()]
     res = simulate_batch(ctrls, PAPER_X0, params=plants, t_final=0.5, summaries_only=False)
     for i in range(2):
-        single = dipc.simulate(ctrls[i], PAPER_X0, params=plants[i], t_final=0.5, method="numpy")
+        single = dipc.simulate(ctrls[i], PAPER_X0, params=plants[i], t_final=0.5, backend="numpy")
         assert np.max(np.abs(res.x[i] - single.x)) <= 1e-12
     kinds, cps = stack_controllers(ctrls)
     res2 = simulate_batch(
@@ -116,7 +111,7 @@ def test_gain_sweep_with_packed_rows():
     cps = np.stack([base.replace(C=c).packed() for c in (2.0, 6.0, 10.0)])
     res = simulate_batch((base.kind, cps), PAPER_X0, t_final=0.5)
     for i, c in enumerate((2.0, 6.0, 10.0)):
-        single = dipc.simulate(base.replace(C=c), PAPER_X0, t_final=0.5, method="numpy")
+        single = dipc.simulate(base.replace(C=c), PAPER_X0, t_final=0.5, backend="numpy")
         np.testing.assert_allclose(res.x_final[i], single.x[-1], rtol=0, atol=1e-12)
 
 
@@ -127,7 +122,7 @@ def test_kernel_noise_seeded_and_equal_to_single_path():
     np.testing.assert_array_equal(res.seeds, seeds)
     for i in range(4):
         d = dist.series(0.5, 1e-3, int(seeds[i]))
-        single = dipc.simulate(dipc.DBSMC(), PAPER_X0, t_final=0.5, disturbance=d, method="numpy")
+        single = dipc.simulate(dipc.DBSMC(), PAPER_X0, t_final=0.5, disturbance=d, backend="numpy")
         assert np.max(np.abs(res.x[i] - single.x)) <= 1e-12
     assert not np.array_equal(res.x[0], res.x[1])
     again = simulate_batch(dipc.DBSMC(), PAPER_X0, disturbance=dist, seed=7, n_runs=4, t_final=0.5, chunk=1)
@@ -141,7 +136,7 @@ def test_noise_requires_seed():
 
 def test_decimation_and_shared_inputs():
     res = simulate_batch(dipc.DBSMC(), PAPER_X0, n_runs=3, t_final=1.0, summaries_only=False, decimate=10)
-    single = dipc.simulate(dipc.DBSMC(), PAPER_X0, t_final=1.0, method="compiled")
+    single = dipc.simulate(dipc.DBSMC(), PAPER_X0, t_final=1.0, backend="compiled")
     assert res.x.shape == (3, 101, 6) and res.t.shape == (101,)
     np.testing.assert_array_equal(res.t, single.t[::10])
     np.testing.assert_array_equal(res.x[2], single.x[::10])

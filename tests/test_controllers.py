@@ -12,9 +12,10 @@ import dipc
 from dipc import kernels
 from dipc.analysis.linear import closed_loop, closed_loop_fd_jacobian, g2_at, g2_zero_phi1, sliding_eigenvalues
 from dipc.controllers import DBSMC, LQR, SMC, NoControl, ackermann_surface, lqr_design, make_controller
+from dipc.tables import paper_x0
 
 P = dipc.DIPCParams()
-PAPER_X0 = np.array([0.0, 0.0, np.pi / 12, 0.0, 0.1, 0.0])
+PAPER_X0 = paper_x0()
 
 
 def _sat(v):
@@ -296,6 +297,13 @@ def test_paper_dbsmc_linearization_is_stable_but_slow_and_not_sliding():
     assert np.max(cl.sliding.real) > 1.0  # unstable motion on s_d2 = 0
 
 
-def test_nocontrol():
-    assert NoControl()(0.0, STATES[1]) == 0.0
+def test_nocontrol_is_the_open_loop():
+    """NoControl runs exactly as controller=None (no force), on both backends and in a batch."""
+    x0 = np.array([0.1, 0.0, 0.05, 0.0, -0.02, 0.0])
+    a = dipc.simulate(NoControl(), x0, t_final=0.5, backend="numpy")
+    b = dipc.simulate(None, x0, t_final=0.5, backend="compiled")
+    np.testing.assert_array_equal(a.x, b.x)
+    assert np.all(a.u == 0.0) and a.controller == "none"
+    batch = dipc.simulate_batch([NoControl(), dipc.DBSMC()], np.stack([x0, x0]), t_final=0.5)
+    np.testing.assert_array_equal(batch.x_final[0], b.x[-1])
     assert closed_loop(LQR()).stable

@@ -13,9 +13,10 @@ import pytest
 
 import dipc
 from dipc import engine, kernels
-from dipc.simulate import _rk4_step
+from dipc.simulate import rk4_step as _rk4_step
+from dipc.tables import paper_x0
 
-PAPER_X0 = np.array([0.0, 0.0, np.pi / 12, 0.0, 0.1, 0.0])
+PAPER_X0 = paper_x0()
 
 
 def _controllers():
@@ -36,9 +37,9 @@ def test_compiled_matches_numpy_1e12(name, extras):
     if extras != "plain":
         rng = np.random.default_rng(7)
         kw.update(disturbance=rng.normal(0.0, 3.0, 2000), u_max=12.0, substeps=2, track_limit=3.0)
-    a = dipc.simulate(controller, PAPER_X0, method="numpy", **kw)
-    b = dipc.simulate(controller, PAPER_X0, method="compiled", **kw)
-    assert b.settings["engine"] == "compiled"
+    a = dipc.simulate(controller, PAPER_X0, backend="numpy", **kw)
+    b = dipc.simulate(controller, PAPER_X0, backend="compiled", **kw)
+    assert b.settings["backend"] == "compiled"
     assert a.status == b.status and a.t_fail == b.t_fail and a.x.shape == b.x.shape
     for field in ("x", "u", "u_cmd"):
         assert np.max(np.abs(getattr(a, field) - getattr(b, field))) <= 1e-12, field
@@ -46,11 +47,11 @@ def test_compiled_matches_numpy_1e12(name, extras):
 
 def test_auto_uses_engine():
     r = dipc.simulate(dipc.DBSMC(), PAPER_X0, t_final=0.05)
-    assert r.settings["engine"] == "compiled"
+    assert r.settings["backend"] == "compiled"
 
 
 def test_saturation_active_in_comparison():
-    r = dipc.simulate(dipc.DBSMC(), PAPER_X0, t_final=0.2, u_max=12.0, method="compiled")
+    r = dipc.simulate(dipc.DBSMC(), PAPER_X0, t_final=0.2, u_max=12.0, backend="compiled")
     assert np.max(np.abs(r.u_cmd)) > 12.0 and np.max(np.abs(r.u)) <= 12.0 + 1e-12
 
 
@@ -207,7 +208,7 @@ def test_every_import_of_a_cached_source_is_cached_or_python_only():
 _PROBE = """
 import numpy as np, dipc
 from dipc import engine
-from dipc.simulate import _rk4_step
+from dipc.simulate import rk4_step as _rk4_step
 P = dipc.DIPCParams().as_array()
 x = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
 a = engine.rk4_step(x, 1.5, P, 1e-2, np.empty(6))

@@ -97,8 +97,7 @@ def test_power_balance(rng, make_params, make_state):
         terms = _grad_energy(x, p) * dipc.dynamics(x, u, p)
         dEdt = terms.sum()
         scale = np.sum(np.abs(terms)) + abs(u * x[1])
-        assert abs(dEdt - u * x[1]) <= 1e-7 * scale, (dEdt, u * x[1])
-        assert power_input(x, u) == u * x[1]
+        assert abs(dEdt - power_input(x, u)) <= 1e-7 * scale, (dEdt, power_input(x, u))
 
 
 def test_energy_values(params):
@@ -112,11 +111,16 @@ def test_energy_values(params):
     assert dipc.energy(v, params) - dipc.energy(np.zeros(6), params) == pytest.approx(0.5 * total_mass * 4.0)
 
 
-def test_energy_kernel_matches_model(rng, make_params, make_state):
+def test_energy_is_half_qd_D_qd_plus_the_potential(rng, make_params, make_state):
+    """dipc.energy (the kernel) against the matrix form T = q_dot^T D q_dot / 2 (D from dipc.mass_matrix),
+    V = g (rho2 cos phi1 + rho3 cos phi2)."""
     for _ in range(N):
         p = make_params(rng)
         x = make_state(rng)
-        assert kernels.energy(x, p.as_array()) == pytest.approx(dipc.energy(x, p), rel=1e-13, abs=1e-13)
+        qd = x[[1, 3, 5]]
+        _, rho2, rho3, _, _, _ = p.rho
+        ref = 0.5 * qd @ dipc.mass_matrix(x[2], x[4], p) @ qd + p.g * (rho2 * np.cos(x[2]) + rho3 * np.cos(x[4]))
+        assert dipc.energy(x, p) == pytest.approx(ref, rel=1e-12, abs=1e-12)
 
 
 # ---------------------------------------------------------------- equilibria and signs

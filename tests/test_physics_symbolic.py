@@ -4,7 +4,7 @@ Nothing here is taken from dipc: the geometry (docs/model.md, section "Geometry"
 down, the kinetic energy of the cart and of both links (translation of each centre of mass plus
 rotation about it, J centroidal), the potential energy, and the Euler-Lagrange equations with
 the force u acting on x0 only.  The result is lambdified and compared with dipc's mass matrix,
-bias terms, accelerations, affine form (both the LAPACK path of dipc.model and the Cholesky path
+bias terms, accelerations, affine form (both the LAPACK path of dipc.model and the elimination path
 of dipc.kernels) and energy, over random states, inputs and random parameter sets.
 
 Any wrong sign, a sin/cos swap (such as the paper's ``sin(phi2)`` in its first scalar equation),

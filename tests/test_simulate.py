@@ -12,7 +12,7 @@ from scipy.integrate import solve_ivp
 
 import dipc
 from dipc import engine
-from dipc.simulate import _rk4_step
+from dipc.simulate import rk4_step as _rk4_step
 
 #: A tumbling, chaotic motion (both links swing over the top): a demanding energy test.
 TUMBLING = np.array([0.0, 0.3, 0.6, -1.0, -0.4, 1.5])
@@ -81,7 +81,7 @@ def test_rk4_order_plant(params):
 def test_rk4_order_closed_loop(controller):
     """The simulator's substeps refine the same ZOH problem at order 4 (reference: DOP853)."""
     x0 = np.array([0.0, 0.0, 0.2, 0.0, 0.1, 0.0])
-    _, xr = dipc.simulate_reference(controller, x0, t_final=1.0, dt=0.01)
+    xr = dipc.simulate_reference(controller, x0, t_final=1.0, dt=0.01).x
     subs = np.array([1, 2, 4, 8])
     errs = []
     for s in subs:
@@ -95,9 +95,11 @@ def test_rk4_order_closed_loop(controller):
 def test_matches_dop853_reference(controller, paper_x0):
     """dipc.simulate (RK4, 1 ms) vs dipc.simulate_reference (DOP853 on dipc.model) over 1 s."""
     r = dipc.simulate(controller, paper_x0, t_final=1.0, dt=1e-3)
-    t, xr = dipc.simulate_reference(controller, paper_x0, t_final=1.0, dt=1e-3)
-    assert r.status == "ok"
-    np.testing.assert_array_equal(r.t, t)
+    ref = dipc.simulate_reference(controller, paper_x0, t_final=1.0, dt=1e-3)
+    xr = ref.x
+    assert r.status == "ok" and ref.status == "ok" and ref.settings["integrator"] == "dop853"
+    np.testing.assert_array_equal(r.t, ref.t)
+    assert np.max(np.abs(r.u - ref.u)) <= 1e-6
     assert np.max(np.abs(r.x - xr)) <= 1e-8
     assert np.max(np.abs(r.x[-1] - paper_x0)) > 0.1  # the run did something
 
@@ -105,9 +107,9 @@ def test_matches_dop853_reference(controller, paper_x0):
 # ---------------------------------------------------------------- failures
 
 
-@pytest.mark.parametrize("method", ["numpy", "compiled"])
-def test_fell_when_pendulum_falls(method):
-    r = dipc.simulate(None, [0, 0, 0.1, 0, 0, 0], t_final=5.0, method=method)
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_fell_when_pendulum_falls(backend):
+    r = dipc.simulate(None, [0, 0, 0.1, 0, 0, 0], t_final=5.0, backend=backend)
     assert r.status == "fell" and not r.success
     ang = np.abs(r.x[:, [2, 4]]).max(axis=1)
     assert ang[-1] > math.pi / 2
@@ -118,15 +120,15 @@ def test_fell_when_pendulum_falls(method):
     np.testing.assert_allclose(r.t, np.arange(len(r.t)) * 1e-3, rtol=0, atol=1e-12)
 
 
-@pytest.mark.parametrize("method", ["numpy", "compiled"])
-def test_fell_on_track_limit(method):
-    r = dipc.simulate(dipc.LQR(), [0, 2.0, 0, 0, 0, 0], t_final=5.0, method=method, track_limit=0.1)
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_fell_on_track_limit(backend):
+    r = dipc.simulate(dipc.LQR(), [0, 2.0, 0, 0, 0, 0], t_final=5.0, backend=backend, track_limit=0.1)
     assert r.status == "fell" and "track" in r.message
     assert abs(r.x[-1, 0]) > 0.1 and np.all(np.abs(r.x[:-1, 0]) <= 0.1)
     assert np.all(np.abs(r.x[:, [2, 4]]) <= math.pi / 2)
     assert r.t_fail == r.t[-1]
     # the same run without the limit completes
-    assert dipc.simulate(dipc.LQR(), [0, 2.0, 0, 0, 0, 0], t_final=1.0, method=method).status == "ok"
+    assert dipc.simulate(dipc.LQR(), [0, 2.0, 0, 0, 0, 0], t_final=1.0, backend=backend).status == "ok"
 
 
 def test_initial_state_beyond_fall_angle():
@@ -157,9 +159,9 @@ def test_numpy_and_compiled_identical(controller, extras, paper_x0, rng):
     kw = {"t_final": 1.0, "dt": 1e-3}
     if extras == "disturbed":
         kw.update(disturbance=rng.normal(0.0, 2.0, 1000), u_max=15.0, substeps=2, track_limit=5.0)
-    a = dipc.simulate(controller, paper_x0, method="numpy", **kw)
-    b = dipc.simulate(controller, paper_x0, method="compiled", **kw)
-    assert a.settings["engine"] == "numpy" and b.settings["engine"] == "compiled"
+    a = dipc.simulate(controller, paper_x0, backend="numpy", **kw)
+    b = dipc.simulate(controller, paper_x0, backend="compiled", **kw)
+    assert a.settings["backend"] == "numpy" and b.settings["backend"] == "compiled"
     assert a.status == b.status and a.t_fail == b.t_fail
     assert a.x.shape == b.x.shape
     np.testing.assert_array_equal(a.t, b.t)
@@ -169,25 +171,25 @@ def test_numpy_and_compiled_identical(controller, extras, paper_x0, rng):
 
 def test_compiled_rejects_foreign_controller():
     with pytest.raises(ValueError, match="compiled"):
-        dipc.simulate(lambda t, x: 0.0, np.zeros(6), t_final=0.01, method="compiled")
+        dipc.simulate(lambda t, x: 0.0, np.zeros(6), t_final=0.01, backend="compiled")
 
 
 # ---------------------------------------------------------------- saturation and disturbance
 
 
-@pytest.mark.parametrize("method", ["numpy", "compiled"])
-def test_saturation_then_disturbance(method, paper_x0):
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_saturation_then_disturbance(backend, paper_x0):
     def d(t):
         return 3.0 * math.sin(7.0 * t)
 
-    r = dipc.simulate(dipc.DBSMC(), paper_x0, t_final=2.0, u_max=8.0, disturbance=d, method=method)
+    r = dipc.simulate(dipc.DBSMC(), paper_x0, t_final=2.0, u_max=8.0, disturbance=d, backend=backend)
     assert r.status == "ok"
     n = len(r.t) - 1
     dk = np.array([d(tk) for tk in r.t[:n]])
     assert np.max(np.abs(r.u_cmd)) > 8.0  # the saturation is active somewhere
     np.testing.assert_array_equal(r.u[:n], np.clip(r.u_cmd[:n], -8.0, 8.0) + dk)
     # without the disturbance the applied force never exceeds u_max
-    r0 = dipc.simulate(dipc.DBSMC(), paper_x0, t_final=2.0, u_max=8.0, method=method)
+    r0 = dipc.simulate(dipc.DBSMC(), paper_x0, t_final=2.0, u_max=8.0, backend=backend)
     assert np.max(np.abs(r0.u)) <= 8.0
     np.testing.assert_array_equal(r0.u, np.clip(r0.u_cmd, -8.0, 8.0))
 
@@ -195,15 +197,15 @@ def test_saturation_then_disturbance(method, paper_x0):
 def test_disturbance_changes_the_plant_not_the_command_law(paper_x0):
     """A constant disturbance force equals the same force added by the controller."""
     base = dipc.LQR()
-    r1 = dipc.simulate(base, paper_x0, t_final=0.5, disturbance=lambda t: 1.5, method="numpy")
-    r2 = dipc.simulate(lambda t, x: base(t, x) + 1.5, paper_x0, t_final=0.5, method="numpy")
+    r1 = dipc.simulate(base, paper_x0, t_final=0.5, disturbance=lambda t: 1.5, backend="numpy")
+    r2 = dipc.simulate(lambda t, x: base(t, x) + 1.5, paper_x0, t_final=0.5, backend="numpy")
     np.testing.assert_array_equal(r1.x, r2.x)
 
 
 def test_unforced_open_loop_is_plant(params):
     """controller None over one period == one RK4 step of the plant with u = 0."""
     x0 = np.array([0.0, 0.1, 0.2, -0.1, 0.1, 0.3])
-    r = dipc.simulate(None, x0, t_final=1e-3, dt=1e-3, method="numpy")
+    r = dipc.simulate(None, x0, t_final=1e-3, dt=1e-3, backend="numpy")
     np.testing.assert_array_equal(r.x[1], _integrate(x0, 0.0, params.as_array(), 1e-3, 1, "numpy"))
 
 
@@ -233,6 +235,22 @@ def test_unforced_open_loop_is_plant(params):
         ({"track_limit": 0.0}, "track_limit"),
         ({"track_limit": math.inf}, "track_limit"),
         ({"method": "euler"}, "method"),
+        ({"backend": "euler"}, "backend"),
+        ({"t_final": 1e308}, "t_final"),
+        ({"dt": 1e-300}, "t_final"),
+        ({"t_final": True}, "t_final"),
+        ({"u_max": "5"}, "u_max"),
+        ({"u_max": [1.0]}, "u_max"),
+        ({"track_limit": "1"}, "track_limit"),
+        ({"substeps": True}, "substeps"),
+        ({"substeps": 2.0}, "substeps"),
+        ({"record_every": 0}, "record_every"),
+        ({"record_every": True}, "record_every"),
+        ({"seed": -1}, "seed"),
+        ({"seed": 1.5}, "seed"),
+        ({"x0": [0, 0, [1, 2], 0, 0, 0]}, "x0"),
+        ({"x0": [0, 0, 0]}, "x0"),
+        ({"x0": "abc"}, "x0"),
         ({"params": {"m_c": 1.0}}, "params"),
         ({"controller": 3.0}, "controller"),
         ({"disturbance": np.zeros(10)}, "disturbance"),
@@ -251,10 +269,10 @@ def test_bad_arguments(kwargs, name):
 # ---------------------------------------------------------------- determinism and bookkeeping
 
 
-@pytest.mark.parametrize("method", ["numpy", "compiled"])
-def test_deterministic(method, paper_x0):
-    a = dipc.simulate(dipc.DBSMC(), paper_x0, t_final=1.0, method=method)
-    b = dipc.simulate(dipc.DBSMC(), paper_x0, t_final=1.0, method=method)
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_deterministic(backend, paper_x0):
+    a = dipc.simulate(dipc.DBSMC(), paper_x0, t_final=1.0, backend=backend)
+    b = dipc.simulate(dipc.DBSMC(), paper_x0, t_final=1.0, backend=backend)
     for name in ("t", "x", "u", "u_cmd"):
         assert getattr(a, name).tobytes() == getattr(b, name).tobytes()
     assert a.to_dict() == b.to_dict()

@@ -4,6 +4,12 @@ A verified model (paper eq. 7-9), the DB-SMC of the paper with LQR and classical
 one closed-loop simulator (numpy reference path and a numba-compiled engine) and the paper's
 reproduction.  State order everywhere: ``(x0, x0_dot, phi1, phi1_dot, phi2, phi2_dot)`` in
 ``(m, m/s, rad, rad/s, rad, rad/s)``.
+
+``import dipc`` imports numpy and numba (the kernels are numba ``register_jitable`` functions that
+run as plain Python here) but compiles nothing; the compiled engine (:mod:`dipc.engine`) is
+loaded at the first compiled run, and :mod:`dipc.batch` (``simulate_batch``, ``BatchResult``,
+``KernelDisturbance``, ``PackedControllers``) at its first use; dipc's own modules import scipy
+only where they need it (numba itself may import parts of it).
 """
 
 from __future__ import annotations
@@ -28,6 +34,7 @@ from .model import (
 from .params import DIPCParams
 from .realism import Realism
 from .simulate import SimResult, simulate, simulate_reference
+from .tables import PAPER_X0, Status, paper_x0
 
 __all__ = [
     "__version__",
@@ -58,9 +65,18 @@ __all__ = [
     "simulate_batch",
     "BatchResult",
     "KernelDisturbance",
+    "PackedControllers",
+    "Status",
+    "PAPER_X0",
+    "paper_x0",
 ]
 
-_LAZY = {"simulate_batch", "BatchResult", "KernelDisturbance"}  # dipc.batch loads the compiled engine
+_LAZY = {
+    "simulate_batch",
+    "BatchResult",
+    "KernelDisturbance",
+    "PackedControllers",
+}  # dipc.batch loads the compiled engine
 
 
 def __getattr__(name: str):

@@ -22,7 +22,7 @@ closed-loop ``nlsys`` update function / one ``solve_ivp`` with ``t_eval`` = the 
 fewer calls, but a different system (the controller is not sampled at 1 kHz; the deviation
 from the ZOH trajectory shows it).  They are extra rows, not in ``--json``.
 ``numpy``
-    ``dipc.simulate(..., method="numpy")``: the readable Python ZOH + RK4 loop.
+    ``dipc.simulate(..., backend="numpy")``: the readable Python ZOH + RK4 loop.
 ``compiled``
     ``dipc.engine.simulate_one`` (what ``dipc.simulate`` uses): the same loop, compiled.
 ``compiled-realistic``
@@ -35,6 +35,12 @@ from the ZOH trajectory shows it).  They are extra rows, not in ``--json``.
     ``dipc.batch.simulate_batch`` of N copies (default 10^4), summaries only, on all cores, in
     lock-step lanes (SIMD across runs).  Alternating with it, the same batch with ``lanes=1``
     (each run on its own) is timed as an extra row, with the ratio.
+
+A long run (:func:`time_long_run`, not in ``--json``): the compiled single run of the DB-SMC
+from ``phi1 = 0.1`` over :data:`LONG_RUN_T` = 10^4 s, whose state decays towards zero, against
+:data:`LONG_RUN_PIECES` = 10 runs of 10^3 s from the same start: the same number of steps.
+Before the flush of tiny states (:data:`dipc.kernels.TINY_STATE`) the long run reached subnormal
+numbers after some 2000 s and took about 30 times as long; now the ratio is about 1.
 
 ``ns_per_step`` is the time per trajectory divided by its control periods (RK4 steps for dipc's
 paths) for every method, so the rows compare; ``traj_steps_per_s`` is trajectories x steps per
@@ -66,6 +72,10 @@ __all__ = [
     "realistic",
     "REALISTIC_FRICTION",
     "REALISTIC_ROW",
+    "LONG_RUN_T",
+    "LONG_RUN_PIECES",
+    "LongRun",
+    "time_long_run",
 ]
 
 METHODS: tuple[str, ...] = ("python-control", "solve_ivp", "numpy", "compiled", "compiled-realistic", "compiled-batch")
@@ -183,6 +193,7 @@ class BenchReport:
     realistic_ratio: float | None = None
     numba_version: str = ""
     threads: int = 0
+    long_run: LongRun | None = None
 
     def row(self, method: str) -> Timing | None:
         return next((r for r in self.rows + self.extra if r.method == method), None)
@@ -200,6 +211,50 @@ class BenchReport:
     def lanes_speedup(self) -> float | None:
         a, b = self.row("compiled-batch"), self.row(LANES_ONE)
         return None if a is None or b is None else b.seconds / a.seconds
+
+
+#: Horizon of the long decaying run [s] and the number of pieces it is compared with.
+LONG_RUN_T = 1e4
+LONG_RUN_PIECES = 10
+
+
+@dataclass(frozen=True)
+class LongRun:
+    """One compiled run of ``t_final`` against ``pieces`` runs of ``t_final / pieces`` [s each]."""
+
+    t_final: float
+    pieces: int
+    long_s: float
+    pieces_s: float
+
+    @property
+    def ratio(self) -> float:
+        """Time of the long run / time of the pieces (1: no slow-down as the state decays)."""
+        return self.long_s / self.pieces_s
+
+    @property
+    def ns_per_step(self) -> tuple[float, float]:
+        n = steps_of(self.t_final)
+        return self.long_s / n * 1e9, self.pieces_s / n * 1e9
+
+
+def time_long_run(t_final: float = LONG_RUN_T, pieces: int = LONG_RUN_PIECES, log: Log | None = None) -> LongRun:
+    """Time the DB-SMC from ``phi1 = 0.1`` (the issue-14 case) over ``t_final`` in one compiled run and
+    in ``pieces`` runs of ``t_final / pieces`` (two samples stored per run: ``record_every``)."""
+    import dipc
+
+    x0 = np.zeros(len(STATE_INDEX))
+    x0[STATE_INDEX["phi1"]] = 0.1
+    ctrl = dipc.DBSMC()
+
+    def run(tf: float) -> None:
+        dipc.simulate(ctrl, x0, t_final=tf, dt=DT, record_every=steps_of(tf), backend="compiled")
+
+    run(1.0)  # compile / load
+    piece = t_final / pieces
+    long_s = median_time(lambda: run(t_final), 1, f"long run ({t_final:g} s)", log)
+    pieces_s = median_time(lambda: [run(piece) for _ in range(pieces)], 1, f"{pieces} runs of {piece:g} s", log)
+    return LongRun(float(t_final), int(pieces), long_s, pieces_s)
 
 
 def median_time(fn: Callable[[], Any], repeats: int, label: str = "", log: Log | None = None) -> float:
@@ -332,7 +387,7 @@ def _time_numpy(loop: _Loop, s: BenchSettings, rep: BenchReport, log: Log) -> No
     out = {}
 
     def run():
-        out["r"] = simulate(loop.ctrl, loop.x0, params=loop.plant, t_final=loop.n * DT, dt=DT, method="numpy")
+        out["r"] = simulate(loop.ctrl, loop.x0, params=loop.plant, t_final=loop.n * DT, dt=DT, backend="numpy")
 
     t = median_time(run, s.slow_repeats, "numpy", log)
     rep.rows.append(Timing("numpy", t, s.slow_repeats, loop.deviation(out["r"].x)))
@@ -480,6 +535,8 @@ def run_bench(settings: BenchSettings, log: Log | None = None) -> BenchReport:
     for method in METHODS:
         if method not in settings.skip:
             _TIMERS[method](loop, settings, rep, log)
+    if "compiled" not in settings.skip:
+        rep.long_run = time_long_run(200.0 if settings.quick else LONG_RUN_T, LONG_RUN_PIECES, log)
     log("controller cost per evaluation")
     rep.laws = law_costs(loop, settings.law_calls)
     _time_roa(settings, rep, log)

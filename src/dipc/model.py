@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from . import kernels
 from .kernels import friction
 from .params import COULOMB_V0, COULOMB_W, DIPCParams
+from .tables import STATE_NAMES, STATE_UNITS
 
 __all__ = [
     "STATE_NAMES",
@@ -42,8 +43,6 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-STATE_NAMES: tuple[str, ...] = ("x0", "x0_dot", "phi1", "phi1_dot", "phi2", "phi2_dot")
-STATE_UNITS: tuple[str, ...] = ("m", "m/s", "rad", "rad/s", "rad", "rad/s")
 #: The upright equilibrium (cart at the origin).
 UPRIGHT: FloatArray = np.zeros(6)
 UPRIGHT.setflags(write=False)
@@ -51,7 +50,10 @@ UPRIGHT.setflags(write=False)
 
 def as_state(x, name: str = "x") -> FloatArray:
     """Coerce to a finite float64 state of shape (6,), or raise ``ValueError`` naming ``name``."""
-    arr = np.asarray(x, dtype=np.float64)
+    try:
+        arr = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be 6 real numbers in the order {STATE_NAMES}, got {x!r}") from None
     if arr.shape != (6,):
         raise ValueError(f"{name} must have shape (6,) in the order {STATE_NAMES}, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -163,12 +165,9 @@ def dynamics(x, u: float, params: DIPCParams) -> FloatArray:
 
 
 def energy(x, params: DIPCParams) -> float:
-    """Total mechanical energy ``T + V`` [J] (``V = 0`` at pivot height)."""
-    x = np.asarray(x, dtype=np.float64)
-    qd = x[[1, 3, 5]]
-    D = mass_matrix(x[2], x[4], params)
-    _, rho2, rho3, _, _, _ = params.rho
-    return float(0.5 * qd @ D @ qd + params.g * (rho2 * np.cos(x[2]) + rho3 * np.cos(x[4])))
+    """Total mechanical energy ``T + V`` [J] (``V = 0`` at pivot height): :func:`dipc.kernels.energy`,
+    the one definition (``T = q_dot^T D q_dot / 2``, ``V = g (rho2 cos phi1 + rho3 cos phi2)``)."""
+    return float(kernels.energy(np.asarray(x, dtype=np.float64), params.as_array()))
 
 
 def power_input(x, u: float) -> float:

@@ -18,7 +18,15 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["DIPCParams", "PARAM_UNITS", "FRICTION_FIELDS", "COULOMB_V0", "COULOMB_W"]
+__all__ = [
+    "DIPCParams",
+    "PARAM_UNITS",
+    "FRICTION_FIELDS",
+    "COULOMB_V0",
+    "COULOMB_W",
+    "rho_constants",
+    "check_plant_rows",
+]
 
 #: Unit of every field of :class:`DIPCParams`.
 PARAM_UNITS: dict[str, str] = {
@@ -161,10 +169,7 @@ class DIPCParams:
             object.__setattr__(self, "r1", self.L1 / 2.0)
         if self.r2 is None:
             object.__setattr__(self, "r2", self.L2 / 2.0)
-        if self.r1 > self.L1:
-            raise ValueError(f"DIPCParams.r1 must not exceed L1 = {self.L1}, got {self.r1}")
-        if self.r2 > self.L2:
-            raise ValueError(f"DIPCParams.r2 must not exceed L2 = {self.L2}, got {self.r2}")
+        check_plant_rows(self.as_array()[None], "DIPCParams")
 
     # ---- derived constants of eq. (7); properties so that they never go stale ----
     @property
@@ -178,15 +183,8 @@ class DIPCParams:
 
     @property
     def rho(self) -> tuple[float, float, float, float, float, float]:
-        """The constants rho_1 .. rho_6 of eq. (7)."""
-        return (
-            self.m_c + self.m_p1 + self.m_p2,
-            self.m_p1 * self.r1 + self.m_p2 * self.L1,
-            self.m_p2 * self.r2,
-            self.m_p1 * self.r1**2 + self.m_p2 * self.L1**2 + self.J1,
-            self.m_p2 * self.L1 * self.r2,
-            self.m_p2 * self.r2**2 + self.J2,
-        )
+        """The constants rho_1 .. rho_6 of eq. (7) (:func:`rho_constants` of :meth:`as_array`)."""
+        return tuple(float(v) for v in rho_constants(self.as_array()))
 
     def as_array(self) -> np.ndarray:
         """The packed float64 vector used by the compiled kernels.
@@ -257,3 +255,48 @@ P_MC, P_M1, P_M2, P_L1, P_L2, P_R1, P_R2, P_J1, P_J2, P_G = range(10)
 P_RIGID = 10
 if FIELD_NAMES[P_RIGID:] != FRICTION_FIELDS:  # pragma: no cover - layout guard
     raise RuntimeError("dipc.params: the friction fields must follow the rigid-body fields")
+
+
+def rho_constants(P):
+    """rho_1 .. rho_6 of eq. (7) from a packed parameter vector ``P`` (:meth:`DIPCParams.as_array`).
+
+    The one definition: :attr:`DIPCParams.rho` calls it, and :mod:`dipc.kernels` compiles it
+    (``register_jitable``) into the engine.
+    """
+    mc, m1, m2, L1, r1, r2, J1, J2 = P[P_MC], P[P_M1], P[P_M2], P[P_L1], P[P_R1], P[P_R2], P[P_J1], P[P_J2]
+    rho1 = mc + m1 + m2
+    rho2 = m1 * r1 + m2 * L1
+    rho3 = m2 * r2
+    rho4 = m1 * r1 * r1 + m2 * L1 * L1 + J1
+    rho5 = m2 * L1 * r2
+    rho6 = m2 * r2 * r2 + J2
+    return rho1, rho2, rho3, rho4, rho5, rho6
+
+
+def check_plant_rows(P: np.ndarray, name: str = "params") -> None:
+    """The checks of :class:`DIPCParams` on packed rigid-body rows ``P`` (shape ``(N, P_RIGID)``):
+    every entry finite and positive, ``r1 <= L1`` and ``r2 <= L2``.
+
+    ``ValueError`` names the first bad row and field: ``DIPCParams.r1 ...`` for ``name =
+    "DIPCParams"`` (one row), ``params[3].g ...`` for a batch's rows.  Used by :class:`DIPCParams`
+    and by :func:`dipc.simulate_batch` for raw parameter arrays.
+    """
+    P = np.asarray(P, dtype=np.float64)
+    if P.ndim != 2 or P.shape[1] != P_RIGID:
+        raise ValueError(f"{name} must have {P_RIGID} columns {FIELD_NAMES[:P_RIGID]}, got shape {P.shape}")
+    bad = ~np.isfinite(P) | (P <= 0.0)
+    bad_r1 = P[:, P_R1] > P[:, P_L1]
+    bad_r2 = P[:, P_R2] > P[:, P_L2]
+    rows = np.flatnonzero(bad.any(axis=1) | bad_r1 | bad_r2)
+    if rows.size == 0:
+        return
+    i = int(rows[0])
+    where = name if P.shape[0] == 1 and name == "DIPCParams" else f"{name}[{i}]"
+    if bad[i].any():
+        j = int(np.flatnonzero(bad[i])[0])
+        v = float(P[i, j])
+        what = "finite" if not math.isfinite(v) else "positive"
+        raise ValueError(f"{where}.{FIELD_NAMES[j]} must be {what}, got {v!r}")
+    if bad_r1[i]:
+        raise ValueError(f"{where}.r1 must not exceed L1 = {float(P[i, P_L1])}, got {float(P[i, P_R1])}")
+    raise ValueError(f"{where}.r2 must not exceed L2 = {float(P[i, P_L2])}, got {float(P[i, P_R2])}")

@@ -22,6 +22,9 @@ from typing import Any
 
 import numpy as np
 
+from ..tables import DEFAULT_BANDS, FORCE_METRICS, SIGNAL_METRICS, SIGNALS, STATE_INDEX
+from ..tables import metric_names as _table_metric_names
+
 __all__ = [
     "DEFAULT_BANDS",
     "SIGNALS",
@@ -42,16 +45,6 @@ __all__ = [
     "run_metrics",
     "truncate",
 ]
-
-#: Signals reported by default (paper Table 2) and their settling bands [m or rad].
-SIGNALS: tuple[str, ...] = ("x0", "phi1", "phi2")
-DEFAULT_BANDS: dict[str, float] = {"x0": 0.01, "phi1": 0.01, "phi2": 0.01}
-#: Per-signal metrics, in column order; the column of metric ``m`` of signal ``s`` is ``m_s``.
-SIGNAL_METRICS: tuple[str, ...] = ("nmae", "nrmse", "iae", "ise", "itae", "peak", "overshoot", "undershoot", "settling")
-#: Force metrics, in column order.
-FORCE_METRICS: tuple[str, ...] = ("peak_u", "effort", "chattering")
-
-_STATE_INDEX = {"x0": 0, "x0_dot": 1, "phi1": 2, "phi1_dot": 3, "phi2": 4, "phi2_dot": 5}
 
 
 def _arr(y) -> np.ndarray:
@@ -221,10 +214,11 @@ def force_metrics(t, u) -> dict[str, float]:
 
 
 def metric_names(signals=SIGNALS, settling_only=()) -> list[str]:
-    """Column names of :func:`run_metrics`, in order."""
-    names = [f"{m}_{s}" for s in signals for m in SIGNAL_METRICS]
-    names += [f"settling_{s}" for s in settling_only]
-    return names + list(FORCE_METRICS)
+    """Column names of :func:`run_metrics`, in order (:func:`dipc.tables.metric_names`, with the
+    settling-only states inserted before the force metrics)."""
+    names = _table_metric_names(tuple(signals))
+    k = len(names) - len(FORCE_METRICS)
+    return names[:k] + [f"settling_{s}" for s in settling_only] + names[k:]
 
 
 def truncate(result, t_end: float):
@@ -249,9 +243,9 @@ def run_metrics(
     out: dict[str, Any] = {}
     t = result.t
     for s, band in bands.items():
-        for m, v in signal_metrics(t, result.x[:, _STATE_INDEX[s]], band).items():
+        for m, v in signal_metrics(t, result.x[:, STATE_INDEX[s]], band).items():
             out[f"{m}_{s}"] = v
     for s, band in (settling_bands or {}).items():
-        out[f"settling_{s}"] = settling_time(t, result.x[:, _STATE_INDEX[s]], band)
+        out[f"settling_{s}"] = settling_time(t, result.x[:, STATE_INDEX[s]], band)
     out.update(force_metrics(t, result.u))
     return out

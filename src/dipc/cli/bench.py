@@ -136,6 +136,13 @@ def print_ratios(rep) -> None:
         ratios = rep.speedups(fast)
         if rep.row(fast) is not None:
             print(f"{fast} speed-up: " + ", ".join(f"{x:,.1f}x vs {m}" for m, x in ratios))
+    lr = rep.long_run
+    if lr is not None:
+        a, b = lr.ns_per_step
+        print(
+            f"compiled long run (DB-SMC, phi1=0.1, state decaying to ~0): {lr.t_final:g} s in one run {a:.1f} ns/step, "
+            f"in {lr.pieces} runs of {lr.t_final / lr.pieces:g} s {b:.1f} ns/step: ratio {lr.ratio:.2f}"
+        )
 
 
 def print_laws(rep) -> None:

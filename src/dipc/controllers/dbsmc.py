@@ -135,7 +135,7 @@ class DBSMC(ControllerBase):
         """Exact ``du/dx`` at the set point (linear zone of sat(); ``Delta > 0``).
 
         With ``Delta = 0`` the sign() term has no derivative; the linear part returned is then
-        that of the equivalent control alone (``C`` acts as a relay, see ``docs/analysis.md``).
+        that of the equivalent control alone (``C`` acts as a relay, see ``docs/controllers.md``, "Closed-loop analysis").
         """
         A, B = _model.linearize(self.model)
         g2 = B[5, 0]

@@ -200,6 +200,15 @@ def _lanes_rk4(WS, h, W):
 
 
 @jit(inline="always")
+def _lanes_flush(WS, W):
+    """:func:`dipc.kernels.flush_tiny` of every lane's state (as the single-run loop, once per period)."""
+    for j in range(W):
+        r = kernels.flush_tiny(_lane_state(WS, _WX, j))
+        for i in range(6):
+            WS[_WX + i, j] = r[i]
+
+
+@jit(inline="always")
 def _lane_load(WS, j, i, kinds, cps, x0s, Ps, u_maxs, track_limits, n, L):
     """Put run ``i`` into lane ``j`` at its sample 0."""
     x0 = _row(x0s, i)
@@ -350,6 +359,7 @@ def lanes_queue(
         for _ in range(substeps - 1):
             _lanes_trig(WS, W)
             _lanes_rk4(WS, h, W)
+        _lanes_flush(WS, W)
         for j in range(W):
             WS[_WK, j] += WS[_WLIVE, j]
     return hi - lo

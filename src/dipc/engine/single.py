@@ -18,7 +18,15 @@ from .cache import compile_inlined, jit
 from .noise import disturbance
 from .summaries import acc_init, acc_update, u_update, write_summary
 
-__all__ = ["supports", "controller_spec", "rk4", "rk4_step", "failure_code", "run_one", "simulate_one"]
+__all__ = [
+    "supports",
+    "controller_spec",
+    "rk4",
+    "rk4_step",
+    "failure_code",
+    "run_one",
+    "simulate_one",
+]
 
 
 def supports(controller) -> bool:
@@ -187,6 +195,7 @@ def run_one(
             x = kernels.rk4_step3_t(x, ua, ua, ua, P, F, h, s1, c1, s2, c2)
             for _ in range(substeps - 1):
                 x = kernels.rk4_step3(x, ua, ua, ua, P, F, h)
+        x = kernels.flush_tiny(x)
 
     # ---- the entry at k_last: the held force on failure, the final command otherwise
     if code == 0:
@@ -232,6 +241,15 @@ def run_one(
         for r in range(first_unset, ys.shape[0]):
             for i in range(6):
                 ys[r, i] = np.nan
+    # ---- a tail row (the caller allocated one more than n // dec + 1): the last sample, when off the grid
+    if k_last % dec != 0:
+        if rec_x and xs.shape[0] > n // dec + 1:
+            for i in range(6):
+                xs[first_unset, i] = x[i]
+        if rec_u and us.shape[0] > n // dec + 1:
+            us[first_unset] = ua
+        if rec_uc and ucs.shape[0] > n // dec + 1:
+            ucs[first_unset] = uc
 
     if do_sum:
         write_summary(code, k_last, x, A0, A1, A2, u_peak, u_eff, u_tv, dt, summ)
@@ -242,15 +260,21 @@ _EMPTY1 = np.empty(0)
 _EMPTY2 = np.empty((0, 6))
 
 
-def simulate_one(controller, x0, params, n, dt, substeps, d, u_max, track_limit, realism=None, seed=0):
-    """Compiled counterpart of ``dipc.simulate``'s numpy loop (same arguments and returns, plus the
-    measured states ``ys`` (n+1, 6) when ``realism`` has a sensor effect, else ``None``)."""
+def simulate_one(controller, x0, params, n, dt, substeps, d, u_max, track_limit, realism=None, seed=0, record_every=1):
+    """Compiled counterpart of the numpy loop of :func:`dipc.simulate` (same arguments and returns).
+
+    ``d``: the disturbance samples (``n``, or 0 for none).  Stores every ``record_every``-th sample
+    and the last one (:func:`dipc.runargs.recorded_samples`): returns ``(xs, us, ucs, code, k_last,
+    ys)`` with one row per stored sample; ``ys``: the measured states when ``realism`` has a sensor
+    effect, else ``None``.
+    """
     kind, cp = controller_spec(controller)
-    xs = np.empty((n + 1, 6))
-    us = np.empty(n + 1)
-    ucs = np.empty(n + 1)
+    rows = n // record_every + 2  # the grid and a tail row for an off-grid last sample
+    xs = np.empty((rows, 6))
+    us = np.empty(rows)
+    ucs = np.empty(rows)
     rp = None if realism is None or realism.is_ideal else realism.packed(dt, substeps, n)
-    ys = np.empty((n + 1, 6)) if rp is not None and realism.has_sensor else _EMPTY2
+    ys = np.empty((rows, 6)) if rp is not None and realism.has_sensor else _EMPTY2
     args = (
         kind,
         cp,
@@ -267,7 +291,7 @@ def simulate_one(controller, x0, params, n, dt, substeps, d, u_max, track_limit,
         -1.0 if u_max is None else float(u_max),
         -1.0 if track_limit is None else float(track_limit),
         np.zeros(3),
-        1,
+        int(record_every),
         xs,
         us,
         ucs,
@@ -276,4 +300,6 @@ def simulate_one(controller, x0, params, n, dt, substeps, d, u_max, track_limit,
     )
     compile_inlined(run_one, args)
     code, k_last = run_one(*args)
-    return xs, us, ucs, int(code), int(k_last), (ys if ys.shape[0] else None)
+    k_last = int(k_last)
+    m = k_last // record_every + 1 + (k_last % record_every != 0)
+    return xs[:m], us[:m], ucs[:m], int(code), k_last, (ys[:m] if ys.shape[0] else None)

@@ -30,7 +30,17 @@ saturation) and :mod:`~dipc.kernels.laws` (the control laws).  Every name is re-
 from __future__ import annotations
 
 from .actuator import actuator_at
-from .checks import FALL_ANGLE, failure_code, saturate
+from .checks import (
+    CODE_DIVERGED,
+    CODE_FELL,
+    CODE_LEFT_TRACK,
+    CODE_OK,
+    FALL_ANGLE,
+    TINY_STATE,
+    failure_code,
+    flush_tiny,
+    saturate,
+)
 from .friction import coulomb, dissipated_power, friction_forces, friction_torques
 from .integrator import (
     SHIFT_POLY_MAX,
@@ -67,7 +77,10 @@ from .laws import (
     KIND_LQR,
     KIND_NONE,
     KIND_SMC,
+    LQR_K,
     LQR_LEN,
+    LQR_XREF,
+    PACKED_LEN,
     SMC_DENMIN,
     SMC_ETA,
     SMC_LAM,
@@ -134,6 +147,15 @@ from .sensor import (
 )
 
 __all__ = [
+    "CODE_DIVERGED",
+    "CODE_FELL",
+    "CODE_LEFT_TRACK",
+    "CODE_OK",
+    "TINY_STATE",
+    "flush_tiny",
+    "LQR_K",
+    "LQR_XREF",
+    "PACKED_LEN",
     "FALL_ANGLE",
     "failure_code",
     "saturate",

@@ -1,4 +1,4 @@
-"""The simulator's checks of a state and the actuator's saturation, as scalar kernels."""
+"""The simulator's checks of a state, the actuator's saturation and the flush of tiny states."""
 
 from __future__ import annotations
 
@@ -6,25 +6,51 @@ import math
 
 from numba.extending import register_jitable
 
-__all__ = ["FALL_ANGLE", "failure_code", "saturate"]
+from ..tables import FALL_ANGLE, STATE_INDEX, Status
 
+__all__ = [
+    "FALL_ANGLE",
+    "CODE_OK",
+    "CODE_FELL",
+    "CODE_LEFT_TRACK",
+    "CODE_DIVERGED",
+    "TINY_STATE",
+    "failure_code",
+    "saturate",
+    "flush_tiny",
+]
 
-#: A pendulum beyond this angle from upright [rad] counts as fallen.
-FALL_ANGLE = math.pi / 2
+#: The codes of :class:`dipc.tables.Status` as plain integers (what the compiled code returns).
+CODE_OK = int(Status.OK)
+CODE_FELL = int(Status.FELL)
+CODE_LEFT_TRACK = int(Status.LEFT_TRACK)
+CODE_DIVERGED = int(Status.DIVERGED)
+
+_X0 = STATE_INDEX["x0"]
+_PHI1 = STATE_INDEX["phi1"]
+_PHI2 = STATE_INDEX["phi2"]
+
+#: A state component smaller than this in magnitude is set to zero once per control period
+#: (:func:`flush_tiny`).  A run that decays for thousands of seconds would otherwise reach
+#: subnormal numbers (below 2.2e-308), whose arithmetic is some 100 times slower.  The step forms
+#: products of up to three state factors (the Coriolis terms) and a few O(1e-3 .. 1e4) constants:
+#: from states of at least this size they stay above 1e-250, far from the subnormal range.
+TINY_STATE = 1e-80
 
 
 @register_jitable
 def failure_code(x, track_limit):
-    """The simulator's failure check of a state: 0 ok, 1 a pendulum beyond ``FALL_ANGLE``,
-    2 the cart beyond ``track_limit`` (``<= 0``: no track limit), 3 non-finite."""
+    """The simulator's failure check of a state (a :class:`dipc.tables.Status` code): ``CODE_DIVERGED``
+    non-finite, ``CODE_FELL`` a pendulum beyond ``FALL_ANGLE``, ``CODE_LEFT_TRACK`` the cart beyond
+    ``track_limit`` (``<= 0``: no track limit), else ``CODE_OK``."""
     # a sum of finite doubles of this size is finite; any NaN or inf makes it non-finite
     if not math.isfinite(x[0] + x[1] + x[2] + x[3] + x[4] + x[5]):
-        return 3
-    if abs(x[2]) > FALL_ANGLE or abs(x[4]) > FALL_ANGLE:
-        return 1
-    if track_limit > 0.0 and abs(x[0]) > track_limit:
-        return 2
-    return 0
+        return CODE_DIVERGED
+    if abs(x[_PHI1]) > FALL_ANGLE or abs(x[_PHI2]) > FALL_ANGLE:
+        return CODE_FELL
+    if track_limit > 0.0 and abs(x[_X0]) > track_limit:
+        return CODE_LEFT_TRACK
+    return CODE_OK
 
 
 @register_jitable
@@ -36,3 +62,19 @@ def saturate(u, u_max):
         if u < -u_max:
             return -u_max
     return u
+
+
+@register_jitable
+def _flush(v):
+    # v * 0.0 keeps the sign of zero; NaN and inf are kept
+    return v * 0.0 if abs(v) < TINY_STATE else v
+
+
+@register_jitable
+def flush_tiny(x):
+    """The 6-state ``x`` with every component below :data:`TINY_STATE` in magnitude set to (signed) zero.
+
+    A state that never comes that close to zero (every run of the paper's horizons) is returned
+    unchanged, bit for bit.
+    """
+    return _flush(x[0]), _flush(x[1]), _flush(x[2]), _flush(x[3]), _flush(x[4]), _flush(x[5])

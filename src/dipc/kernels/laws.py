@@ -10,6 +10,7 @@ import math
 
 from numba.extending import register_jitable
 
+from ..params import P_RIGID
 from .physics import affine_terms_t, eliminate, numerators
 
 # Controller kinds understood by control_law (also used by dipc.engine).
@@ -70,9 +71,13 @@ def model_at(cp, o):
 # DB-SMC packed layout
 DB_YD0, DB_YD1, DB_YD2, DB_C0, DB_C1, DB_C2, DB_C3, DB_C, DB_DELTA = range(9)
 DB_DZ1, DB_DZ2, DB_ZU1, DB_ZU2, DB_G2MIN = range(9, 14)
-DB_MODEL = 14  # 10 model parameters follow
-DB_IDZ1, DB_IDZ2, DB_IDELTA = 24, 25, 26  # 1/Dz1, 1/Dz2, 1/Delta (0 when Delta = 0)
-DB_LEN = 27
+DB_MODEL = 14  # the P_RIGID model parameters follow
+DB_IDZ1, DB_IDZ2, DB_IDELTA = (
+    DB_MODEL + P_RIGID,
+    DB_MODEL + P_RIGID + 1,
+    DB_MODEL + P_RIGID + 2,
+)  # 1/Dz1, 1/Dz2, 1/Delta (0 when Delta = 0)
+DB_LEN = DB_IDELTA + 1
 
 
 @register_jitable
@@ -134,6 +139,7 @@ def dbsmc_law_t(x, cp, s1, c1, s2, c2):
 
 
 # LQR packed layout: K (6), x_ref (6)
+LQR_K, LQR_XREF = 0, 6
 LQR_LEN = 12
 
 
@@ -142,13 +148,13 @@ def lqr_law(x, cp):
     """``u = -K (x - x_ref)``; ``cp = (K_1..K_6, xref_1..xref_6)``."""
     u = 0.0
     for i in range(6):
-        u -= cp[i] * (x[i] - cp[6 + i])
+        u -= cp[LQR_K + i] * (x[i] - cp[LQR_XREF + i])
     return u
 
 
 # classical SMC packed layout: S (6), x_ref (6), lam, eta, phi, den_min, model (10)
 SMC_S, SMC_XREF, SMC_LAM, SMC_ETA, SMC_PHI, SMC_DENMIN, SMC_MODEL = 0, 6, 12, 13, 14, 15, 16
-SMC_LEN = SMC_MODEL + 10
+SMC_LEN = SMC_MODEL + P_RIGID
 
 
 @register_jitable
@@ -170,14 +176,17 @@ def smc_law_t(x, cp, s1, c1, s2, c2):
     s = 0.0
     for i in range(6):
         s += cp[SMC_S + i] * (x[i] - cp[SMC_XREF + i])
-    sf = cp[0] * x[1] + cp[1] * f0 + cp[2] * x[3] + cp[3] * f1 + cp[4] * x[5] + cp[5] * f2
-    sg = cp[1] * g0 + cp[3] * g1 + cp[5] * g2
+    S = SMC_S
+    sf = cp[S] * x[1] + cp[S + 1] * f0 + cp[S + 2] * x[3] + cp[S + 3] * f1 + cp[S + 4] * x[5] + cp[S + 5] * f2
+    sg = cp[S + 1] * g0 + cp[S + 3] * g1 + cp[S + 5] * g2
     inv = guarded_inverse(sg, cp[SMC_DENMIN])
     return -inv * (sf + cp[SMC_LAM] * s + cp[SMC_ETA] * switching(s, cp[SMC_PHI]))
 
 
 #: The longest packed vector of any law (the batch engine's lanes hold this many entries per run).
 CP_MAX = max(DB_LEN, LQR_LEN, SMC_LEN)
+#: Entries each law reads from its packed vector, by controller kind (no control reads none).
+PACKED_LEN = {KIND_NONE: 0, KIND_LQR: LQR_LEN, KIND_DBSMC: DB_LEN, KIND_SMC: SMC_LEN}
 
 
 @register_jitable

@@ -14,6 +14,8 @@ import math
 
 from numba.extending import register_jitable
 
+from .. import params as _params
+from ..params import P_G
 from .friction import friction_forces
 
 __all__ = [
@@ -38,17 +40,8 @@ __all__ = [
 ]
 
 
-@register_jitable
-def rho_constants(P):
-    """rho_1 .. rho_6 of eq. (7)."""
-    mc, m1, m2, L1, r1, r2, J1, J2 = P[0], P[1], P[2], P[3], P[5], P[6], P[7], P[8]
-    rho1 = mc + m1 + m2
-    rho2 = m1 * r1 + m2 * L1
-    rho3 = m2 * r2
-    rho4 = m1 * r1 * r1 + m2 * L1 * L1 + J1
-    rho5 = m2 * L1 * r2
-    rho6 = m2 * r2 * r2 + J2
-    return rho1, rho2, rho3, rho4, rho5, rho6
+#: rho_1 .. rho_6 of eq. (7) from the packed parameters (the one definition, in :mod:`dipc.params`).
+rho_constants = register_jitable(_params.rho_constants)
 
 
 @register_jitable
@@ -82,7 +75,7 @@ def coriolis_entries_t(s1, s2, s12, phi1_dot, phi2_dot, P):
 def gravity_entries_t(s1, s2, P):
     """Non-zero entries of G from the sines (see :func:`gravity_entries`)."""
     _, rho2, rho3, _, _, _ = rho_constants(P)
-    g = P[9]
+    g = P[P_G]
     return -rho2 * g * s1, -rho3 * g * s2
 
 
@@ -231,5 +224,5 @@ def energy(x, P):
     kinetic = 0.5 * (
         d11 * v0 * v0 + d22 * v1 * v1 + d33 * v2 * v2 + 2.0 * (d12 * v0 * v1 + d13 * v0 * v2 + d23 * v1 * v2)
     )
-    potential = P[9] * (rho2 * math.cos(x[2]) + rho3 * math.cos(x[4]))
+    potential = P[P_G] * (rho2 * math.cos(x[2]) + rho3 * math.cos(x[4]))
     return kinetic + potential
