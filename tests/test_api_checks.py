@@ -151,14 +151,20 @@ def test_batch_bad_arguments_name_the_argument(kwargs, name):
 
 
 def test_seed_means_the_same_in_simulate_and_simulate_batch():
+    """A run's seed: simulate(seed=seeds[i]) is run i of simulate_batch, whose seed=S derives the
+    seeds (derive_seeds); the in-kernel noise of a KernelDisturbance follows it in simulate too."""
+    from dipc.batch import derive_seeds
+
     kd = KernelDisturbance(noise_std=2.0, sin_amp=1.0, sin_freq=3.0)
-    one = dipc.simulate(dipc.DBSMC(), X0, t_final=0.5, disturbance=kd, seed=11)
     batch = simulate_batch(
         dipc.DBSMC(), np.tile(X0, (3, 1)), t_final=0.5, disturbance=kd, seed=11, summaries_only=False
     )
-    np.testing.assert_array_equal(one.x, batch.x[0])
-    other = dipc.simulate(dipc.DBSMC(), X0, t_final=0.5, disturbance=kd, seed=12)
-    assert not np.array_equal(one.x, other.x)
+    seeds = derive_seeds(11, 3)
+    np.testing.assert_array_equal(batch.seeds, seeds)
+    for i in range(3):
+        one = dipc.simulate(dipc.DBSMC(), X0, t_final=0.5, disturbance=kd, seed=int(seeds[i]))
+        np.testing.assert_array_equal(one.x, batch.x[i])
+    assert not np.array_equal(batch.x[0], batch.x[1])
     with pytest.raises(ValueError, match="seed"):
         dipc.simulate(dipc.DBSMC(), X0, t_final=0.5, disturbance=kd)
 

@@ -151,7 +151,7 @@ def test_viscous_friction_run_agrees_with_dop853():
     p = dipc.DIPCParams(b0=0.8, b1=0.005, b2=0.004)
     ctrl = dipc.LQR()
     run = dipc.simulate(ctrl, X0, params=p, t_final=1.0)
-    _, xr = dipc.simulate_reference(ctrl, X0, params=p, t_final=1.0)
+    xr = dipc.simulate_reference(ctrl, X0, params=p, t_final=1.0).x  # a SimResult (issue 9)
     assert np.max(np.abs(run.x - xr)) < 1e-8
     assert np.max(np.abs(run.x - dipc.simulate(ctrl, X0, t_final=1.0).x)) > 1e-4  # the friction matters
 

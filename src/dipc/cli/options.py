@@ -289,6 +289,8 @@ def build_run(args) -> dict[str, Any]:
     except ConfigError as exc:
         raise CLIError(str(exc)) from None
     spec: dict[str, Any] = {"controller": controller, "x0": x0, "params": plant, **sim}
+    if "method" in spec:  # dipc.simulate's keyword is backend= now (method= is deprecated)
+        spec["backend"] = spec.pop("method")
     for name, table in TABLES.items():
         if table.kwargs and name != "simulation":
             spec.update(_table_values(src, name)[0])

@@ -2,7 +2,7 @@
 
 One env step is one control period ``dt`` of :func:`dipc.simulate`: the force is held (zero-order
 hold) and the plant is integrated by ``substeps`` RK4 steps of the kernels, through the simulator
-itself (a one-period ``dipc.simulate(..., method="numpy")`` call from the current state), so for
+itself (a one-period ``dipc.simulate(..., backend="numpy")`` call from the current state), so for
 the same controller, start and disturbance the env and ``dipc.simulate`` give the same trajectory
 bit for bit.  With a non-ideal :class:`dipc.Realism` the sensor and actuator carry state from one
 period to the next, so the env keeps simulate's :class:`dipc.simulate.RealismLoop` for the episode
@@ -203,7 +203,7 @@ class DIPCEnv(gymnasium.Env):
             substeps=self.substeps,
             disturbance=np.array([d]),
             track_limit=self.track_limit,
-            method="numpy",
+            backend="numpy",
         )
         self.state = np.array(run.x[-1])
         return force + d
