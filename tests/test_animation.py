@@ -172,3 +172,24 @@ def test_mp4_through_ffmpeg(tmp_path, monkeypatch, runs):
 def test_t_end_limits_the_frames(runs, tmp_path):
     assert animation.animate(runs, tmp_path / "short.gif", fps=10, panel_width=120, t_end=0.5) == 6
     assert animation.animate(runs, tmp_path / "long.gif", fps=10, panel_width=120, t_end=5.0) == 11  # run ends at 1 s
+
+
+def test_animate_takes_every_option_of_simulate():
+    from dipc.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if a.dest == "command").choices
+
+    def options(name):
+        return {s for a in sub[name]._actions for s in a.option_strings}
+
+    own = {"--output", "--out", "--plot", "--animate", "--quiet", "-h", "--help"}
+    missing = (options("simulate") - own) - options("animate")
+    assert not missing, missing
+
+
+def test_cli_animate_passes_realism_options(tmp_path):
+    out = tmp_path / "d.gif"
+    argv = ["animate", "--controller", "lqr", "--phi1", "0.1", "--t-final", "0.3", "--delay", "0.002", "--fps", "10"]
+    assert run_cli([*argv, "--output", str(out), "--quiet"]) == 0
+    with Image.open(out) as im:
+        assert im.n_frames == 4

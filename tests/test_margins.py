@@ -164,3 +164,13 @@ def test_dipc_analyze_reports_the_margins(tmp_path, capsys):
     assert main(["analyze", "--controller", "lqr", "--no-run", "--json", str(out)]) == 0
     assert json.loads(out.read_text())["margins"]["gain_upper"] is None  # unbounded
     assert "x0.1295 .. xinf" in capsys.readouterr().out
+
+
+def test_dipc_analyze_unstable_loop_has_no_margins(capsys):
+    from dipc.analysis.summary import analyze_controller
+    from dipc.cli import main
+
+    assert main(["analyze", "--controller", "dbsmc", "--set", "Delta=1", "--no-run"]) == 0
+    assert "none, the linearized closed loop is unstable" in capsys.readouterr().out
+    doc = analyze_controller(dipc.DBSMC(Delta=1.0), dipc.DIPCParams())["margins"]
+    assert doc["stable"] is False and all(doc[k] is None for k in MARGIN_KEYS)

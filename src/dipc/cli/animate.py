@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import copy
 
-from .common import CLIError, check_output_path, path_arg, positive_float, positive_int
+from .common import CLIError, check_output_path, nonnegative_int, path_arg, positive_float, positive_int
 from .options import add_run_options, build_run
 
 #: Default frame rate of an animation [frames/s] (divides 100: exact GIF delays).
@@ -72,6 +72,12 @@ def register(sub) -> None:
         help="FILE.gif or FILE.mp4",
     )
     add_animation_options(p)
+    p.add_argument(
+        "--seed",
+        type=nonnegative_int,
+        default=None,
+        help="seed of the sensor noise (--noise-std; default 0), the same for every controller",
+    )
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
     p.set_defaults(handler=run)
 
@@ -122,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
         one.controller = name
         specs.append(build_run(one))
     check_animation_output(args.output, "--output", args.fps, args.speed, max(s["t_final"] for s in specs))
-    results = [simulate(s.pop("controller"), s.pop("x0"), **s) for s in specs]
+    results = [simulate(s.pop("controller"), s.pop("x0"), seed=args.seed, **s) for s in specs]
     n = write_animation(results, args.output, args)
     if not args.quiet:
         runs = ", ".join(f"{r.controller} {r.status}" for r in results)
