@@ -194,3 +194,23 @@ def test_set_goes_to_the_controllers_that_have_the_parameter():
     bad = build_parser().parse_args(["roa", "--controller", "lqr", "--set", "dbsmc:c2=7"])
     with pytest.raises(Exception, match="not selected"):
         resolve_sweep(bad)
+
+
+def test_realism_flags_reach_every_run(tmp_path):
+    out = tmp_path / "r"
+    argv = ["roa", "--grid", "3x2", "--t-final", "1", "--controller", "lqr", "--no-progress", "--quiet"]
+    assert main([*argv, "--tau-u", "0.02", "--noise-std", "0.001", "--seed", "3", "--out", str(out)]) == 0
+    rows = list(csv.DictReader((out / "roa.csv").open()))
+    from dipc.batch import derive_seeds
+
+    r = rows[4]
+    x0 = np.zeros(6)
+    x0[2], x0[4] = float(r["phi1"]), float(r["phi2"])
+    one = dipc.simulate_batch(
+        dipc.LQR(), x0, realism=dipc.Realism(tau_u=0.02, noise_std=0.001), seeds=[derive_seeds(3, 6)[4]], t_final=1.0
+    )
+    assert float(r["phi1_final"]) == pytest.approx(float(f"{one.x_final[0, 2]:.6g}"), rel=1e-6, abs=1e-12)
+    assert float(r["x0_final"]) == pytest.approx(float(f"{one.x_final[0, 0]:.6g}"), rel=1e-6, abs=1e-12)
+    ideal = tmp_path / "i"
+    assert main([*argv, "--out", str(ideal)]) == 0
+    assert (ideal / "roa.csv").read_text() != (out / "roa.csv").read_text()

@@ -176,7 +176,11 @@ def manifest_of(command: str, args) -> dict:
     """The options that define a sweep's results (``sweep.json``)."""
     from .. import __version__
 
-    opts = {k: v for k, v in sorted(vars(args).items()) if k not in _NOT_IN_MANIFEST and not callable(v)}
+    # options left at None (not given) are left out: the record does not depend on which optional
+    # flags this dipc declares, only on the values that were set
+    opts = {
+        k: v for k, v in sorted(vars(args).items()) if k not in _NOT_IN_MANIFEST and not callable(v) and v is not None
+    }
     if args.config:
         with open(args.config, "rb") as fh:
             opts["config_content"] = fh.read().decode("utf-8", "replace")

@@ -29,8 +29,8 @@ criterion          severity levels (21)                                        r
                     0 to 60 ms in whole control periods
 =================  =========================================================  ==========  =====
 
-The friction and hardware criteria use the plant's friction fields and :class:`dipc.Realism`
-(docs/realism.md); the controllers' design models stay friction-free and ideal.
+The friction and hardware criteria use the plant's friction fields and :class:`dipc.Realism`; the
+controllers' design models stay friction-free and ideal.
 
 Scores (as dfki): a deterministic criterion scores the fraction of its runs that succeed; a
 stochastic one the fraction of its levels at which more than half of the 10 repetitions

@@ -143,12 +143,15 @@ class SweepDir:
         atomic_write(self.path / name, lambda fh: fh.write(data), mode="wb")
 
 
+_MISSING = object()
+
+
 def _differences(old: dict, new: dict) -> list[str]:
     out = []
     for k in sorted(set(old) | set(new)):
-        a, b = old.get(k), new.get(k)
+        a, b = old.get(k, _MISSING), new.get(k, _MISSING)
         if isinstance(a, dict) and isinstance(b, dict):
-            out += [f"{k2}" for k2 in sorted(set(a) | set(b)) if a.get(k2) != b.get(k2)]
+            out += [f"{k2}" for k2 in sorted(set(a) | set(b)) if a.get(k2, _MISSING) != b.get(k2, _MISSING)]
         elif a != b:
             out.append(k)
     return out
