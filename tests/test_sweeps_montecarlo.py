@@ -36,7 +36,7 @@ def test_draws_are_seeded_uniform_and_the_design_model_stays_nominal():
 
 def test_no_uncertainty_is_the_nominal_run_for_every_case():
     res = montecarlo([dipc.LQR()], n=5, uncertainty=Uncertainty(), t_final=3.0)
-    one = dipc.simulate(dipc.LQR(), np.array([0, 0, np.pi / 12, 0, 0.1, 0]), t_final=3.0, method="compiled")
+    one = dipc.simulate(dipc.LQR(), np.array([0, 0, np.pi / 12, 0, 0.1, 0]), t_final=3.0, backend="compiled")
     assert np.all(res.results[:, 2:8] == one.x[-1])
 
 
