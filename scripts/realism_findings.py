@@ -6,8 +6,9 @@
 From the paper's initial state (dipc.tables.PAPER_X0), 10 s at 1 kHz, Table 1 plant, each
 controller with its defaults (DB-SMC: the paper's gains; LQR: dipc's default weights, designed on the
 friction-free model), one effect at a time is swept upwards (simulate_batch, one run per value,
-per-run plant and realism).  A run *settles* when it ends ok and x0, phi1 and phi2 are all inside
-their default bands (0.01 m / 0.01 rad) from some time on (the metrics' settling times).  Writes
+per-run plant and realism).  A run *settles* when it ends ok and phi1 and phi2 are both inside
+their default band (0.01 rad) from some time on (the metrics' settling times); the cart's final
+position is recorded beside it.  Writes
 ``findings.csv`` (every run), ``findings.md`` (the first value at which each controller stops
 settling, and the linear prediction of the sampled loop for the delay and the lag), and the figures
 ``sweeps.png`` and ``runs.png``.
@@ -74,7 +75,9 @@ CONTROLLERS = {"dbsmc": dipc.DBSMC(), "lqr": dipc.LQR()}
 
 
 def _settled(m: dict[str, float], ok: bool) -> bool:
-    return ok and all(np.isfinite(m[f"settling_{s}"]) for s in ("x0", "phi1", "phi2"))
+    """Balanced: the run ends ok and both angles settle into their band (the cart is reported apart:
+    the paper's DB-SMC brings it back slowly, c0 = 0.2, and is not inside 0.01 m at 10 s even ideally)."""
+    return ok and all(np.isfinite(m[f"settling_{s}"]) for s in ("phi1", "phi2"))
 
 
 def run_sweeps() -> list[dict]:
@@ -100,7 +103,8 @@ def run_sweeps() -> list[dict]:
                         "status": str(res.status_names[i]),
                         "t_fail": "" if ok else f"{res.t_fail[i]:.3f}",
                         "settled": _settled(m, ok),
-                        "settling_s": max(m["settling_x0"], m["settling_phi1"], m["settling_phi2"]),
+                        "settling_s": max(m["settling_phi1"], m["settling_phi2"]),
+                        "x0_final": float(res.x_final[i, 0]),
                         "iae_phi1": m["iae_phi1"],
                         "peak_u": m["peak_u"],
                         "chattering": m["chattering"],
@@ -114,6 +118,36 @@ def first_failure(rows, sweep, cname):
         if r["sweep"] == sweep and r["controller"] == cname and not r["settled"]:
             return r
     return None
+
+
+#: Unmodelled friction whose linear threshold is computed: label -> fields set to the value.
+LINEAR_FRICTION = {
+    "b0": ("b0",),
+    "b1": ("b1",),
+    "b2": ("b2",),
+    "b1=b2": ("b1", "b2"),
+    "cf0 (slope cf0/v_s0 at rest)": ("cf0",),
+    "cf1=cf2 (slope cf/v_s at rest)": ("cf1", "cf2"),
+}
+
+
+def critical_friction(ctrl, names, hi=100.0):
+    """Smallest value of the friction ``names`` (set together) at which the sampled loop about the
+    upright loses stability (bisection on the spectral radius), and the crossing mode's frequency."""
+    from dipc.analysis.sampled import sampled_loop
+
+    def loop(v):
+        return sampled_loop(ctrl, dipc.DIPCParams(**dict.fromkeys(names, v)), dt=DT)
+
+    if loop(hi).stable:
+        return None, None
+    lo = 0.0
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if loop(mid).stable else (lo, mid)
+    rates = loop(hi * 1.001).rates
+    crossing = rates[np.argmax(rates.real)]
+    return hi, abs(crossing.imag)
 
 
 def write_tables(rows, out: Path) -> None:
@@ -146,6 +180,14 @@ def write_tables(rows, out: Path) -> None:
         d = critical_delay(ctrl, dt=DT)
         tau = critical_lag(ctrl, dt=DT)
         lines.append(f"| {cname} | {d} | {1e3 * tau:.1f} |")
+    lines += ["", "Unmodelled friction: the value at which the sampled loop about the upright loses stability:", ""]
+    lines += ["| friction | DB-SMC | LQR |", "|---|---|---|"]
+    for label, names in LINEAR_FRICTION.items():
+        cells = []
+        for ctrl in CONTROLLERS.values():
+            v, w = critical_friction(ctrl, names)
+            cells.append("stable to 100" if v is None else f"{v:.3g} (mode at {w:.1f} rad/s)")
+        lines.append(f"| {label} | {cells[0]} | {cells[1]} |")
     text = "\n".join(lines) + "\n"
     atomic_write(out / "findings.md", lambda fh: fh.write(text))
 
@@ -168,7 +210,7 @@ def plot_sweeps(rows, out: Path) -> None:
         ax.set_xticks(np.arange(len(values)), [f"{v:g}" for v in values], rotation=45, fontsize=7)
         ax.set_title(f"{sweep} [{unit}]", fontsize=9)
         ax.set_ylim(0, T_FINAL + 0.5)
-        ax.set_ylabel("settling time [s]", fontsize=8)
+        ax.set_ylabel("angle settling time [s]", fontsize=8)
     for ax in axes[len(names) :]:
         ax.set_visible(False)
     axes[0].legend(fontsize=8)
