@@ -185,3 +185,29 @@ def test_metadata_and_json_record_the_realism():
     assert meta["integration"]["realism"] == ALL_ON.to_dict() and meta["seed"] == 2
     doc = run.to_dict()
     assert doc["phi1"] == run.x[:, 2].tolist() and doc["measured_phi1"] == run.y[:, 2].tolist()
+
+
+def test_batch_lanes_with_friction_and_realism_equal_one_by_one():
+    """The lock-step lanes (engine.lanes_real) hold friction and realism: their summaries equal the
+    single runs bit for bit, for mixed controllers, plants, realisms, substeps and lane refills."""
+    rng = np.random.default_rng(0)
+    N = 11
+    x0s = np.tile(X0, (N, 1))
+    x0s[:, 2] += rng.uniform(-0.2, 0.2, N)
+    plants = [dipc.DIPCParams(**FRICTION) if i % 3 else dipc.DIPCParams() for i in range(N)]
+    kinds = [Realism(), Realism(tau_u=0.01), Realism(delay=0.003), Realism(noise_std=1e-3), ALL_ON]
+    reals = [kinds[i % len(kinds)] for i in range(N)]
+    ctrls = [(dipc.DBSMC(), dipc.LQR(), dipc.SMC())[i % 3] for i in range(N)]
+    kw = {"params": plants, "realism": reals, "t_final": 1.0, "seed": 5, "substeps": 2}
+    a = simulate_batch(ctrls, x0s, **kw)
+    b = simulate_batch(ctrls, x0s, lanes=1, **kw)
+    c = simulate_batch(ctrls, x0s, lanes=3, **kw)
+    for k in a.metrics:
+        assert a.metrics[k].tobytes() == b.metrics[k].tobytes() == c.metrics[k].tobytes(), k
+    assert a.x_final.tobytes() == b.x_final.tobytes() == c.x_final.tobytes()
+    seeds = dipc.batch.derive_seeds(5, N)
+    for i in (0, 4, 7):
+        r = dipc.simulate(
+            ctrls[i], x0s[i], params=plants[i], t_final=1.0, substeps=2, realism=reals[i], seed=int(seeds[i])
+        )
+        assert a.x_final[i].tobytes() == r.x[-1].tobytes()

@@ -216,8 +216,8 @@ def simulate_batch(
         Summaries only: runs advanced together in lock step, so that the step vectorises across
         runs; a lane whose run ends takes the next run (default :data:`dipc.engine.LANES` = 16);
         1 runs each trajectory on its own (the single-run engine).  The summaries are the same bit for bit; trajectories
-        (``summaries_only=False``) always run one by one, and so do runs with friction or realism
-        (the lanes do not hold them yet).
+        (``summaries_only=False``) always run one by one.  Runs with friction or realism go through
+        the lanes of :mod:`dipc.engine.lanes_real`.
     realism : Realism or sequence of N of them, optional
         Actuator lag, delay, sensor noise, quantisation and velocity estimation of each run
         (:class:`dipc.Realism`; shared or per run), exactly as in :func:`dipc.simulate`: run ``i``
@@ -416,7 +416,7 @@ def _collect(runs: _Runs, summ, xs, us, n, dt, substeps, decimate, u_max, track_
         "bands": runs.bands.tolist(),
         "threads": _threads(),
         "runs": runs.N,
-        "lanes": int(lanes) if summaries_only and runs.Fs is None and runs.rps is None else 1,
+        "lanes": int(lanes) if summaries_only else 1,
         "backend": "compiled",
     }
     if runs.realism_record is not None:

@@ -8,6 +8,7 @@ from numba import prange
 
 from .cache import compile_inlined, jit
 from .lanes import LANES, batch_lanes
+from .lanes_real import batch_lanes_real
 from .single import run_one
 
 __all__ = ["batch_runs", "run_batch"]
@@ -175,8 +176,23 @@ def run_batch(
     Otherwise each run is :func:`run_one`, ``chunksize`` runs handed to a thread at a time (dynamic
     scheduling balances runs that fail early against runs that go to the end).  Both give the
     same summaries bit for bit.  ``Fs`` (friction, ``(R, 6)``) and ``rps`` (packed realism,
-    ``(R, RL_LEN)``) run one run at a time (the lanes do not hold them yet).
+    ``(R, RL_LEN)``) go through the lanes of :mod:`.lanes_real` (or one by one with ``lanes=1``).
     """
+    if lanes >= 2 and xs.shape[1] == 0 and us.shape[1] == 0 and (Fs is not None or rps is not None):
+        from .. import kernels
+
+        if queue is None:
+            queue = max(lanes, min(64 * lanes, -(-count // (4 * numba.get_num_threads()))))
+        dmax = 0 if rps is None else int(np.max(rps[:, kernels.RL_DELAY]))
+        args = (count, int(lanes), int(queue), kinds, cps, x0s, Ps, Fs, rps, dmax, n, dt, substeps)
+        args = args + (ds, dps, seeds, u_maxs, track_limits, bands, summ)
+        compile_inlined(batch_lanes_real, args)
+        old = numba.get_parallel_chunksize()
+        numba.set_parallel_chunksize(1)
+        try:
+            return batch_lanes_real(*args)
+        finally:
+            numba.set_parallel_chunksize(old)
     if lanes >= 2 and xs.shape[1] == 0 and us.shape[1] == 0 and Fs is None and rps is None:
         if queue is None:
             queue = max(lanes, min(64 * lanes, -(-count // (4 * numba.get_num_threads()))))
