@@ -28,11 +28,11 @@ def _same(a, b):
     [Realism(), Realism(tau_u=0.0), Realism(delay=0.0), Realism(noise_std=0.0), Realism(noise_std=[0.0] * 6)],
 )
 def test_effect_off_is_the_ideal_run(method, realism):
-    ideal = dipc.simulate(dipc.DBSMC(), X0, t_final=1.0, method=method)
-    run = dipc.simulate(dipc.DBSMC(), X0, t_final=1.0, method=method, realism=realism, seed=3)
+    ideal = dipc.simulate(dipc.DBSMC(), X0, t_final=1.0, backend=method)
+    run = dipc.simulate(dipc.DBSMC(), X0, t_final=1.0, backend=method, realism=realism, seed=3)
     _same(run, ideal)
     assert run.y is None and "realism" not in run.settings
-    zero_friction = dipc.simulate(dipc.DBSMC(), X0, t_final=1.0, method=method, params=dipc.DIPCParams(b0=0.0))
+    zero_friction = dipc.simulate(dipc.DBSMC(), X0, t_final=1.0, backend=method, params=dipc.DIPCParams(b0=0.0))
     _same(zero_friction, ideal)
 
 
@@ -42,7 +42,7 @@ def test_pipeline_with_every_effect_zero_is_the_ideal_run():
     from dipc import engine
 
     ctrl = dipc.LQR()
-    ideal = dipc.simulate(ctrl, X0, t_final=1.0, method="compiled")
+    ideal = dipc.simulate(ctrl, X0, t_final=1.0, backend="compiled")
     rp = Realism().packed(1e-3)
     rp[kernels.RL_SENSE] = 1.0
     n = 1000
@@ -58,7 +58,7 @@ def test_pipeline_with_every_effect_zero_is_the_ideal_run():
 @pytest.mark.parametrize("d", [1, 3, 10])
 def test_delay_shifts_what_the_controller_sees(d):
     for method in ("numpy", "compiled"):
-        run = dipc.simulate(dipc.LQR(), X0, t_final=0.5, method=method, realism=Realism(delay=d * 1e-3))
+        run = dipc.simulate(dipc.LQR(), X0, t_final=0.5, backend=method, realism=Realism(delay=d * 1e-3))
         assert run.status == "ok"
         k = np.arange(run.t.size)
         assert np.array_equal(run.y, run.x[np.maximum(k - d, 0)])  # the first d+1 samples see x_0
@@ -73,7 +73,7 @@ def test_same_seed_same_noise_on_every_path(realism):
     runs = {}
     for method in ("numpy", "compiled"):
         runs[method] = [
-            dipc.simulate(dipc.DBSMC(), X0, params=p, t_final=0.5, realism=realism, seed=int(s), method=method)
+            dipc.simulate(dipc.DBSMC(), X0, params=p, t_final=0.5, realism=realism, seed=int(s), backend=method)
             for s in seeds
         ]
     for a, b in zip(runs["numpy"], runs["compiled"]):
@@ -130,17 +130,17 @@ def test_actuator_lag_and_slew_limit_exact():
         return 2.0
 
     tau = 0.02
-    run = dipc.simulate(push, np.zeros(6), t_final=0.1, realism=Realism(tau_u=tau), method="numpy")
+    run = dipc.simulate(push, np.zeros(6), t_final=0.1, realism=Realism(tau_u=tau), backend="numpy")
     t = run.t
     np.testing.assert_allclose(run.u, 2.0 * (1.0 - np.exp(-t / tau)), rtol=0, atol=1e-14)
-    ramp = dipc.simulate(push, np.zeros(6), t_final=0.1, realism=Realism(du_max=50.0), method="numpy")
+    ramp = dipc.simulate(push, np.zeros(6), t_final=0.1, realism=Realism(du_max=50.0), backend="numpy")
     np.testing.assert_allclose(ramp.u, np.minimum(50.0 * t, 2.0), atol=1e-14)
-    both = dipc.simulate(push, np.zeros(6), t_final=0.2, realism=Realism(tau_u=tau, du_max=50.0), method="numpy")
+    both = dipc.simulate(push, np.zeros(6), t_final=0.2, realism=Realism(tau_u=tau, du_max=50.0), backend="numpy")
     assert np.all(np.diff(both.u) <= 50.0 * 1e-3 * (1 + 1e-12))  # never faster than the slew limit
     assert np.all(np.diff(both.u) >= 0) and both.u[-1] == pytest.approx(2.0, abs=1e-3)
     # the lagged force drives the plant: the momentum conjugate to x0 (x0 is cyclic) gains the
     # impulse of the applied force, integral of 2 (1 - exp(-t / tau))
-    run = dipc.simulate(push, np.zeros(6), t_final=0.1, realism=Realism(tau_u=tau), substeps=4, method="numpy")
+    run = dipc.simulate(push, np.zeros(6), t_final=0.1, realism=Realism(tau_u=tau), substeps=4, backend="numpy")
     impulse = 2.0 * (0.1 - tau * (1 - np.exp(-0.1 / tau)))
     x = run.x[-1]
     p = dipc.mass_matrix(x[2], x[4], dipc.DIPCParams())[0] @ x[[1, 3, 5]]
@@ -163,7 +163,7 @@ def test_friction_dissipates_along_rk4_runs(method):
     for fr in (FRICTION, top, {"cf2": 0.05}, {"cf0": 10.0}):
         p = dipc.DIPCParams(**fr)
         x0 = np.array([0.0, 1.0, 1.0, -3.0, -1.0, 4.0])
-        run = dipc.simulate(None, x0, params=p, t_final=2.0, method=method)
+        run = dipc.simulate(None, x0, params=p, t_final=2.0, backend=method)
         E = np.array([dipc.energy(x, p) for x in run.x[: run.t.size]])
         assert np.all(np.diff(E) <= 1e-9), (fr, np.max(np.diff(E)))
 
