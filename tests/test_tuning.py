@@ -86,7 +86,13 @@ def test_cost_is_the_documented_combination_of_batch_metrics():
     ev = evaluate(pr, [pr.space.start()])
     sc = pr.scenarios
     res = dipc.batch.simulate_batch(
-        dipc.DBSMC(), sc.x0s, params=sc.plants, t_final=2.0, disturbance=list(sc.disturbances), seeds=sc.seeds
+        dipc.DBSMC(),
+        sc.x0s,
+        params=list(sc.params),
+        t_final=2.0,
+        disturbance=list(sc.disturbances),
+        realism=list(sc.realisms),
+        seeds=sc.seeds,
     )
     m = res.metrics
     expected = 2.0 * m["itae_x0"] + 0.5 * m["itae_phi1"] + 3.0 * m["itae_phi2"] + 0.1 * m["effort"]
@@ -142,15 +148,15 @@ def test_resume_with_other_settings_is_refused(tmp_path):
 def test_scenario_set_is_seeded_and_grouped():
     a, b, c = make_scenarios(50, 0), make_scenarios(50, 0), make_scenarios(50, 1)
     np.testing.assert_array_equal(a.x0s, b.x0s)
-    np.testing.assert_array_equal(a.plants, b.plants)
+    assert a.params == b.params and a.realisms == b.realisms
     assert a.disturbances == b.disturbances and a.labels == b.labels
     assert not np.array_equal(a.x0s, c.x0s)
     assert [a.groups.count(g) for g in ("ic", "mass", "disturbance", "combined")] == [10, 10, 15, 15]
     np.testing.assert_array_equal(a.x0s[0], dipc.tables.paper_x0())
     assert np.all(np.abs(a.x0s[:, 2]) <= math.pi / 8) and np.all(np.abs(a.x0s[:, 4]) <= 0.15)
     assert np.all(a.x0s[:, 2] * a.x0s[:, 4] >= 0)
-    nominal = dipc.DIPCParams().as_array()
-    for g, p, d in zip(a.groups, a.plants, a.disturbances):
-        assert np.array_equal(p, nominal) == (g in ("ic", "disturbance"))
+    for g, p, d, r in zip(a.groups, a.params, a.disturbances, a.realisms):
+        assert (p == dipc.DIPCParams()) == (g in ("ic", "disturbance"))
         assert (d == dipc.batch.KernelDisturbance()) == (g in ("ic", "mass"))
+        assert r.is_ideal == (g != "combined") and p.has_friction == (g == "combined")
     assert len(make_scenarios(1, 0)) == 1

@@ -87,11 +87,12 @@ def evaluate(problem: Problem, candidates: Sequence[Mapping[str, float]], *, pro
         res = simulate_batch(
             (np.repeat(kinds, S), np.repeat(packed, S, axis=0)),
             np.tile(sc.x0s, (A, 1)),
-            params=np.tile(sc.plants, (A, 1)),
+            params=list(sc.params) * A,
             t_final=sc.t_final,
             dt=problem.dt,
             substeps=problem.substeps,
             disturbance=list(sc.disturbances) * A,
+            realism=list(sc.realisms) * A,
             u_max=problem.u_max,
             track_limit=problem.track_limit,
             seeds=np.tile(sc.seeds, A),

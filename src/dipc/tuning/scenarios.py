@@ -16,7 +16,13 @@ group              scenario
                    in turn: sinusoid (amplitude U(0.5, 1.5) N, frequency U(0.5, 3) Hz, random
                    phase), bias (U(0.5, 1.5) N, random sign, from t = 0), pulse (+-10 N for
                    0.1 s from U(1, t_final - 2) s) and white noise (std U(0.5, 2) N per sample)
-``combined``       random initial state, scaled masses and a disturbance, as above
+``combined``       random initial state, scaled masses and a disturbance, as above, plus the
+                   effects of real hardware (``dipc.Realism``, friction): actuator lag
+                   ``tau_u ~ U(0, 0.02)`` s, measurement delay of 0-3 control periods, sensor
+                   noise (std ``U(0, 1e-4)`` m or rad on positions, ``U(0, 1e-3)`` on velocities),
+                   encoders of 0.1 mm and 2 pi / 4096 rad, and friction ``b0 ~ U(0, 0.5)`` N s/m,
+                   ``cf0 ~ U(0, 0.5)`` N on the cart, ``b1, b2 ~ U(0, 0.002)`` N m s/rad in the
+                   joints
 =================  ==========================================================================
 
 Random initial states: ``x0 ~ U(-0.2, 0.2)`` m, ``|phi1| ~ U(0, pi/8)`` and ``|phi2| ~ U(0, 0.15)``
@@ -24,9 +30,9 @@ rad with one random sign for both (the paper's sec. 5.2 cases lean both links th
 ``pi/8`` and ``0.15``), velocities 0.  Why the common sign: with opposite signs the DB-SMC's input
 gain ``g2`` is already negative at the start for much smaller angles (docs/controllers.md, decision
 2) and the DB-SMC falls from every such start whatever its gains (13 of 50 scenarios with
-independent signs), which no tuning can change.  Noise seeds are per scenario
-(``numpy.random.SeedSequence(seed).generate_state(n, uint64)``), so the noise of a scenario is the
-same for every candidate.
+independent signs), which no tuning can change.  Noise seeds (force and sensor noise) are
+per scenario (``numpy.random.SeedSequence(seed).generate_state(n, uint64)``), so the noise of a
+scenario is the same for every candidate.
 """
 
 from __future__ import annotations
@@ -38,6 +44,7 @@ import numpy as np
 
 from ..batch import KernelDisturbance, derive_seeds
 from ..params import DIPCParams
+from ..realism import Realism
 from ..tables import paper_x0
 
 __all__ = ["ScenarioSet", "make_scenarios", "GROUPS"]
@@ -48,13 +55,14 @@ _PROFILES = ("sinusoid", "bias", "pulse", "noise")
 
 @dataclass(frozen=True)
 class ScenarioSet:
-    """``n`` scenarios: initial states ``x0s (n, 6)``, plants ``plants (n, 10)``
-    (``DIPCParams.as_array``), ``disturbances`` (n KernelDisturbance), noise ``seeds (n,)``, and
+    """``n`` scenarios: initial states ``x0s (n, 6)``, plants ``params`` (n DIPCParams),
+    ``disturbances`` (n KernelDisturbance), ``realisms`` (n Realism), noise ``seeds (n,)``, and
     each scenario's ``group`` and one-line ``label``; ``plant`` is the nominal plant they vary."""
 
     x0s: np.ndarray
-    plants: np.ndarray
+    params: tuple[DIPCParams, ...]
     disturbances: tuple[KernelDisturbance, ...]
+    realisms: tuple[Realism, ...]
     seeds: np.ndarray
     groups: tuple[str, ...]
     labels: tuple[str, ...]
@@ -88,6 +96,22 @@ def _disturbance(rng: np.random.Generator, profile: str, t_final: float) -> tupl
     return KernelDisturbance(noise_std=s), f"noise {s:.2f} N"
 
 
+def _hardware(rng: np.random.Generator, plant: DIPCParams) -> tuple[DIPCParams, Realism, str]:
+    """Friction of the plant and a Realism, drawn as the module docstring says."""
+    b0, cf0, b1, b2 = rng.uniform(0, 0.5), rng.uniform(0, 0.5), rng.uniform(0, 0.002), rng.uniform(0, 0.002)
+    tau, delay = rng.uniform(0, 0.02), int(rng.integers(0, 4))
+    npos, nvel = rng.uniform(0, 1e-4), rng.uniform(0, 1e-3)
+    r = Realism(
+        tau_u=tau,
+        delay=delay * 1e-3,
+        noise_std=(npos, nvel, npos, nvel, npos, nvel),
+        quant_x0=1e-4,
+        quant_phi=2 * math.pi / 4096,
+    )
+    text = f"lag {1e3 * tau:.1f} ms, delay {delay} ms, friction b0 {b0:.2f} cf0 {cf0:.2f}"
+    return plant.replace(b0=b0, cf0=cf0, b1=b1, b2=b2), r, text
+
+
 def make_scenarios(
     n: int = 50, seed: int = 0, *, plant: DIPCParams | None = None, t_final: float = 10.0
 ) -> ScenarioSet:
@@ -97,10 +121,8 @@ def make_scenarios(
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"--scenario-seed must be a non-negative integer, got {seed!r}")
     plant = DIPCParams() if plant is None else plant
-    if any(plant.friction()):
-        raise ValueError("--param: the batch engine does not simulate friction yet; tune with b0..cf2 = 0")
     rng = np.random.default_rng(int(seed))
-    x0s, plants, dists, groups, labels = [], [], [], [], []
+    x0s, plants, dists, reals, groups, labels = [], [], [], [], [], []
     k = 0
     for group, size in zip(GROUPS, _sizes(int(n))):
         for j in range(size):
@@ -111,7 +133,8 @@ def make_scenarios(
                 sign = rng.choice((-1.0, 1.0))
                 x[0] = rng.uniform(-0.2, 0.2)
                 x[2], x[4] = sign * rng.uniform(0.0, math.pi / 8), sign * rng.uniform(0.0, 0.15)
-            p, d, parts = plant, KernelDisturbance(), [f"x0={x[0]:+.3f} phi1={x[2]:+.3f} phi2={x[4]:+.3f}"]
+            p, d, r = plant, KernelDisturbance(), Realism()
+            parts = [f"x0={x[0]:+.3f} phi1={x[2]:+.3f} phi2={x[4]:+.3f}"]
             if group in ("mass", "combined"):
                 f = rng.uniform(0.5, 1.5, size=3)
                 p = plant.replace(m_c=plant.m_c * f[0], m_p1=plant.m_p1 * f[1], m_p2=plant.m_p2 * f[2])
@@ -120,15 +143,20 @@ def make_scenarios(
                 d, text = _disturbance(rng, _PROFILES[k % len(_PROFILES)], float(t_final))
                 k += 1
                 parts.append(text)
+            if group == "combined":
+                p, r, text = _hardware(rng, p)
+                parts.append(text)
             x0s.append(x)
-            plants.append(p.as_array())
+            plants.append(p)
             dists.append(d)
+            reals.append(r)
             groups.append(group)
             labels.append(", ".join(parts))
     return ScenarioSet(
         x0s=np.array(x0s),
-        plants=np.array(plants),
+        params=tuple(plants),
         disturbances=tuple(dists),
+        realisms=tuple(reals),
         seeds=derive_seeds(int(seed), int(n)),
         groups=tuple(groups),
         labels=tuple(labels),
