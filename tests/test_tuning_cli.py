@@ -67,6 +67,7 @@ def test_best_toml_loads_back_with_config(tmp_path, capsys, name):
         (["--controller", "dbsmc", "--budget", "5", "--phi1", "0.2"], "--phi1"),
         (["--controller", "dbsmc", "--budget", "5", "--scheduler", "dask"], "--scheduler"),
         (["--controller", "dbsmc", "--budget", "5", "--set", "zu1=1.5"], "zu1"),
+        (["--controller", "dbsmc", "--budget", "5", "--record-every", "2"], "--record-every"),
     ],
 )
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, extra, needle):

@@ -56,7 +56,8 @@ def register(sub) -> None:
         "--scheduler",
         choices=SCHEDULERS,
         default="local",
-        help="where the batch runs: 'local' (this machine's cores, the only one so far)",
+        help="where the batch runs: 'local' only (one batch call per population on this machine's cores; "
+        "the sweeps' Dask runner distributes run sets, not the tuner's populations)",
     )
     p.add_argument(
         "--compare",
@@ -106,7 +107,11 @@ def build_problem(args: argparse.Namespace):
     for opt, value in (("--backend", args.backend), ("--method", args.method)):
         if value not in (None, "compiled"):
             raise CLIError(f"{opt}: dipc tune always runs on the compiled batch engine")
+    if getattr(args, "record_every", None) is not None:
+        raise CLIError("--record-every: dipc tune keeps no trajectories (summaries only)")
     spec = build_run(args)
+    if spec.get("realism") is not None:
+        raise CLIError("[realism]: dipc tune draws the hardware effects from its scenario set (docs/tuning.md)")
     controller = spec["controller"]
     if controller.name == "none":
         raise CLIError("--controller is required (dbsmc, lqr or smc)")
