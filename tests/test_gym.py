@@ -73,13 +73,13 @@ def test_env_equals_simulate_bit_for_bit():
             substeps=base.substeps,
             u_max=base.max_force,
             track_limit=base.track_limit,
-            method="numpy",
+            backend="numpy",
         )
         assert ref.status == "ok"
         assert np.array_equal(xs, ref.x), name
         # the compiled engine agrees to rounding
         fast = dipc.simulate(
-            ctrl, paper_x0(), t_final=3.0, dt=base.dt, substeps=base.substeps, u_max=base.max_force, method="compiled"
+            ctrl, paper_x0(), t_final=3.0, dt=base.dt, substeps=base.substeps, u_max=base.max_force, backend="compiled"
         )
         assert np.allclose(xs, fast.x, rtol=0, atol=1e-10)
 
@@ -100,7 +100,7 @@ def test_env_equals_simulate_with_seeded_start_and_noise():
         substeps=base.substeps,
         disturbance=d[:200],
         u_max=base.max_force,
-        method="numpy",
+        backend="numpy",
     )
     assert np.array_equal(xs, ref.x)
     # another seed: another start and another disturbance
@@ -148,7 +148,7 @@ def test_env_equals_simulate_with_realism_and_friction(realism):
         track_limit=base.track_limit,
         realism=realism,
         seed=9,
-        method="numpy",
+        backend="numpy",
     )
     n = len(states)
     assert ref.x.shape[0] == n
@@ -215,7 +215,7 @@ def test_plant_and_options_reach_the_env():
     assert base.params is heavy and base.metadata["render_fps"] == 50
     ctrl = dipc.make_controller("lqr", model=heavy)
     xs, _ = drive(env, ctrl, 50, x0=paper_x0())
-    ref = dipc.simulate(ctrl, paper_x0(), params=heavy, t_final=1.0, dt=0.02, substeps=5, u_max=32.0, method="numpy")
+    ref = dipc.simulate(ctrl, paper_x0(), params=heavy, t_final=1.0, dt=0.02, substeps=5, u_max=32.0, backend="numpy")
     assert np.array_equal(xs, ref.x)
 
 
