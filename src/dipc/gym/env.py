@@ -5,7 +5,7 @@ hold) and the plant is integrated by ``substeps`` RK4 steps of the kernels, thro
 itself (a one-period ``dipc.simulate(..., backend="numpy")`` call from the current state), so for
 the same controller, start and disturbance the env and ``dipc.simulate`` give the same trajectory
 bit for bit.  With a non-ideal :class:`dipc.Realism` the sensor and actuator carry state from one
-period to the next, so the env keeps simulate's :class:`dipc.simulate.RealismLoop` for the episode
+period to the next, so the env keeps simulate's :class:`dipc.loop.RealismLoop` for the episode
 and steps it with the same kernels in the same order (also bit for bit, tested).  See ``docs/animation-gym-interop.md`` for the tables of the observation, the action
 and the reward.
 """
@@ -21,8 +21,9 @@ import numpy as np
 from gymnasium import spaces
 
 from .. import kernels
+from ..loop import RealismLoop
 from ..params import DIPCParams
-from ..simulate import RealismLoop, simulate
+from ..simulate import simulate
 from ..tables import STATE_NAMES, Status
 
 __all__ = ["DIPCEnv", "DEFAULT_REWARD_WEIGHTS", "OBS_HEADROOM"]
@@ -209,7 +210,7 @@ class DIPCEnv(gymnasium.Env):
         return force + d
 
     def _advance_realism(self, force: float, d: float) -> float:
-        """One control period with the actuator of :class:`dipc.simulate.RealismLoop`, as the loop of
+        """One control period with the actuator of :class:`dipc.loop.RealismLoop`, as the loop of
         ``dipc.simulate(..., realism=...)`` runs it (the same kernels in the same order)."""
         loop, h = self._loop, self.dt / self.substeps
         P = self.params.as_array()
