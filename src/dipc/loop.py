@@ -127,7 +127,8 @@ def simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limit
                 x = np.array(kernels.rk4_step3(x, u1 + dist, u2 + dist, u4 + dist, P, F, h))
             else:
                 x = np.array(kernels.rk4_step3(x, ua, ua, ua, P, F, h))
-        x = np.array(kernels.flush_tiny(x))
+        if kernels.flush_due(k):
+            x = np.array(kernels.flush_tiny(x))
         code = _code(x, track_limit)
         if code or (k + 1) % every == 0:
             xs[r] = x

@@ -14,7 +14,7 @@ non-finite -> ``diverged``; ``|phi1|`` or ``|phi2|`` > pi/2 -> ``fell`` (reason
 ``pendulum_fell``); ``|x0|`` > ``track_limit`` -> ``fell`` (reason ``left_track``).  The arrays
 then stop at the first failing state.  Once per control period, state components below
 :data:`dipc.kernels.TINY_STATE` (1e-80) in magnitude are set to zero, so that a run decaying for
-thousands of seconds never computes with (slow) subnormal numbers; no run of a normal horizon
+thousands of seconds never computes with (slow) subnormal numbers (every 64th period, :data:`dipc.kernels.FLUSH_EVERY`); no run of a normal horizon
 comes near that size, and its results are unchanged bit for bit.
 
 Two backends run the same loop with the same kernels: the readable numpy loop

@@ -201,11 +201,12 @@ def _lanes_rk4(WS, h, W):
 
 @jit(inline="always")
 def _lanes_flush(WS, W):
-    """:func:`dipc.kernels.flush_tiny` of every lane's state (as the single-run loop, once per period)."""
+    """:func:`dipc.kernels.flush_tiny` of the lanes whose period is due (as the single-run loop)."""
     for j in range(W):
-        r = kernels.flush_tiny(_lane_state(WS, _WX, j))
-        for i in range(6):
-            WS[_WX + i, j] = r[i]
+        if kernels.flush_due(np.int64(WS[_WK, j])):
+            r = kernels.flush_tiny(_lane_state(WS, _WX, j))
+            for i in range(6):
+                WS[_WX + i, j] = r[i]
 
 
 @jit(inline="always")

@@ -195,7 +195,8 @@ def run_one(
             x = kernels.rk4_step3_t(x, ua, ua, ua, P, F, h, s1, c1, s2, c2)
             for _ in range(substeps - 1):
                 x = kernels.rk4_step3(x, ua, ua, ua, P, F, h)
-        x = kernels.flush_tiny(x)
+        if kernels.flush_due(k):
+            x = kernels.flush_tiny(x)
 
     # ---- the entry at k_last: the held force on failure, the final command otherwise
     if code == 0:

@@ -225,7 +225,7 @@ class DIPCEnv(gymnasium.Env):
             applied = force + d
             for _ in range(self.substeps):
                 x = np.array(kernels.rk4_step3(x, applied, applied, applied, P, F, h))
-        self.state = np.array(kernels.flush_tiny(x))  # as the simulator, once per period
+        self.state = np.array(kernels.flush_tiny(x)) if kernels.flush_due(self.steps) else x  # as the simulator
         return applied
 
     def _observe(self) -> np.ndarray:

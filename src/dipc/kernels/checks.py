@@ -15,6 +15,8 @@ __all__ = [
     "CODE_LEFT_TRACK",
     "CODE_DIVERGED",
     "TINY_STATE",
+    "FLUSH_EVERY",
+    "flush_due",
     "failure_code",
     "saturate",
     "flush_tiny",
@@ -36,6 +38,16 @@ _PHI2 = STATE_INDEX["phi2"]
 #: products of up to three state factors (the Coriolis terms) and a few O(1e-3 .. 1e4) constants:
 #: from states of at least this size they stay above 1e-250, far from the subnormal range.
 TINY_STATE = 1e-80
+#: The flush runs after the step of every period ``k`` with ``k % FLUSH_EVERY == 0`` (a power of
+#: two: one integer test per period).  In 64 ms even a mode of -100/s shrinks a state of 1e-80 only
+#: to ~1e-83, so the products of three state factors stay normal between two flushes.
+FLUSH_EVERY = 64
+
+
+@register_jitable
+def flush_due(k):
+    """True after the step of period ``k`` where :func:`flush_tiny` runs (``k % FLUSH_EVERY == 0``)."""
+    return (k & (FLUSH_EVERY - 1)) == 0
 
 
 @register_jitable
