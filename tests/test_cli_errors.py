@@ -321,8 +321,7 @@ def test_scalar_or_vector_field():
 def backend_of(path) -> str:
     import json
 
-    integration = json.loads(path.read_text())["metadata"]["integration"]
-    return integration.get("backend", integration.get("engine"))
+    return json.loads(path.read_text())["metadata"]["integration"]["backend"]
 
 
 def test_backend_and_its_deprecated_name(tmp_path, capsys):
@@ -340,3 +339,18 @@ def test_backend_and_its_deprecated_name(tmp_path, capsys):
     assert "[simulation] backend" in lines[0]
     one_error([*args, "--method", "numpy", "--backend", "compiled"], capsys, "--method", "--backend")
     one_error([*args, "--backend", "fast"], capsys, "--backend")
+
+
+def test_record_every_stores_every_kth_sample(tmp_path, capsys):
+    import json
+
+    out = tmp_path / "r.json"
+    argv = ["simulate", "--quiet", "--controller", "dbsmc", "--phi1", "0.1", "--t-final", "1", "--output", str(out)]
+    assert main([*argv, "--record-every", "100"]) == 0
+    t = json.loads(out.read_text())["t"]
+    assert len(t) == 11 and t[-1] == 1.0
+    assert len(t) <= config.run_size(1.0, 1e-3, record_every=100).samples
+    # a long run refused without it is accepted with the K the message suggests
+    line = one_error([*argv[:-2], "--t-final", "1e5"], capsys, "--record-every")
+    k = int(line.split("--record-every ")[1].split()[0])
+    assert config.check_run_size(1e5, 1e-3, record_every=k).bytes <= config.MAX_RUN_BYTES

@@ -30,6 +30,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .runargs import MAX_STORED_FLOATS
+
 __all__ = [
     "ConfigError",
     "Field",
@@ -497,11 +499,12 @@ def load_config(path: str | os.PathLike, option: str = "--config") -> dict[str, 
 
 # ---- run size --------------------------------------------------------------------------------
 
-#: Largest memory a single run may store [bytes] (1 GiB); above it the run is refused.
-MAX_RUN_BYTES = 1 << 30
+#: Largest memory a single run may store [bytes]: :data:`dipc.runargs.MAX_STORED_FLOATS` floats,
+#: the limit :func:`dipc.simulate` enforces itself (here checked first, to name the option).
+MAX_RUN_BYTES = int(MAX_STORED_FLOATS) * 8
 #: Most RK4 steps a single run may take (about two minutes on the compiled path at ~50 ns/step).
 MAX_RUN_STEPS = 2_000_000_000
-#: Stored per recorded sample: state (6), force, command, time [8-byte floats].
+#: Stored per recorded sample: state (6), force, command, time [8-byte floats] (as in dipc.simulate).
 BYTES_PER_SAMPLE = 9 * 8
 #: Stored per control period whatever is recorded, when the run has a disturbance array (one sample
 #: per period).  (The time grid and the stored arrays are assumed to be those of the recorded

@@ -289,8 +289,6 @@ def build_run(args) -> dict[str, Any]:
     except ConfigError as exc:
         raise CLIError(str(exc)) from None
     spec: dict[str, Any] = {"controller": controller, "x0": x0, "params": plant, **sim}
-    if "method" in spec:  # dipc.simulate's keyword is backend= now (method= is deprecated)
-        spec["backend"] = spec.pop("method")
     for name, table in TABLES.items():
         if table.kwargs and name != "simulation":
             spec.update(_table_values(src, name)[0])
@@ -298,7 +296,6 @@ def build_run(args) -> dict[str, Any]:
             _object_kwarg(spec, table, src)
     _record_every(spec, labels["record_every"])
     _check_realism(spec, src)
-    _backend_keyword(spec)
     return spec
 
 
@@ -314,14 +311,6 @@ def _check_realism(spec: dict[str, Any], src: _Source) -> None:
     except ValueError as exc:
         where = "--delay" if getattr(src.args, "delay", None) is not None else src.where("realism", "delay")
         raise CLIError(f"{where}: {str(exc).splitlines()[0]}") from None
-
-
-def _backend_keyword(spec: dict[str, Any]) -> None:
-    """``backend=`` for :func:`dipc.simulate`; ``method=`` for a simulate of before the rename."""
-    from ..simulate import simulate
-
-    if "backend" not in inspect.signature(simulate).parameters:
-        spec["method"] = spec.pop("backend")
 
 
 def _object_kwarg(spec: dict[str, Any], table, src: _Source) -> None:
@@ -345,10 +334,7 @@ def _object_kwarg(spec: dict[str, Any], table, src: _Source) -> None:
 
 
 def _record_every(spec: dict[str, Any], label: str) -> None:
-    """Pass ``record_every`` on only where it is not 1 (every run command calls ``simulate(**spec)``)."""
-    from ..simulate import simulate
-
+    """Pass ``record_every`` on only where it is not 1: the commands that hand the spec to
+    something other than :func:`dipc.simulate` (a sweep, a tuning) do not take it."""
     if spec["record_every"] == 1:
         del spec["record_every"]
-    elif "record_every" not in inspect.signature(simulate).parameters:
-        raise CLIError(f"{label}: this dipc.simulate does not take record_every yet")
