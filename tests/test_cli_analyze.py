@@ -54,3 +54,13 @@ def test_analyze_bad_input(argv, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_analyze_json_of_an_unstable_loop(tmp_path):
+    """Delta = 1 makes the linearized DB-SMC loop unstable: the infinite settling estimate and the
+    missing margins are written as JSON null, not refused as non-JSON floats."""
+    out = tmp_path / "a.json"
+    assert main(["analyze", "--controller", "dbsmc", "--set", "Delta=1", "--no-run", "--json", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    assert doc["settling_estimate_s"] is None
+    assert doc["stable"] is False

@@ -122,10 +122,6 @@ def test_bad_input(tmp_path, capsys, argv, option):
 
 
 def test_hardware_criteria_are_the_realism_and_friction_runs():
-    from dipc.sweeps.benchmark import not_available
-
-    if {"actuator-lag", "friction-coulomb"} & set(not_available()):
-        pytest.skip("the batch engine here lacks realism or friction")
     res = benchmark([dipc.LQR()], quick=True, criteria=["actuator-lag", "friction-coulomb"], t_final=3.0)
     lag = res.table["criterion"].index("actuator-lag") + 2
     one = dipc.simulate_batch(

@@ -10,7 +10,7 @@ import pytest
 
 import dipc
 from dipc.cli import main
-from dipc.sweeps.montecarlo import Uncertainty, engine_models_friction, montecarlo, montecarlo_runset
+from dipc.sweeps.montecarlo import Uncertainty, montecarlo, montecarlo_runset
 
 FAST = ["--n", "12", "--t-final", "2", "--no-progress", "--quiet"]
 
@@ -75,17 +75,7 @@ def test_bad_input(tmp_path, capsys, argv, option):
     assert not (tmp_path / "o").exists()
 
 
-def test_friction_refused_while_the_engine_ignores_it(tmp_path, capsys):
-    if engine_models_friction():
-        pytest.skip("the batch engine models friction: --friction-range is available")
-    assert main(["montecarlo", *FAST, "--friction-range", "0,0.1", "--out", str(tmp_path / "o")]) == 2
-    assert "not available" in capsys.readouterr().err
-    assert not (tmp_path / "o").exists()
-
-
 def test_friction_range_draws_the_plant_friction_only():
-    if not engine_models_friction():
-        pytest.skip("the batch engine does not model friction here")
     rs, drawn = montecarlo_runset([dipc.LQR()], n=50, uncertainty=Uncertainty(friction=(0.1, 0.3)), seed=2)
     for name in ("b0", "b1", "b2"):
         assert drawn[name].min() >= 0.1 and drawn[name].max() <= 0.3

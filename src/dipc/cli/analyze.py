@@ -113,6 +113,7 @@ def print_nominal(n: dict) -> None:
 def run(args) -> int:
     from ..analysis.summary import analyze_controller
     from ..config import ConfigError, check_run_size
+    from ..io import json_safe
     from .common import atomic_write
     from .options import controller_from, plant_from
 
@@ -143,6 +144,6 @@ def run(args) -> int:
     if "note" in a:
         print(f"note: {a['note']}")
     if args.json:
-        text = json.dumps(a, indent=2, allow_nan=False, default=str) + "\n"
+        text = json.dumps(json_safe(a), indent=2, allow_nan=False, default=str) + "\n"
         atomic_write(args.json, lambda fh: fh.write(text))
     return 0

@@ -27,7 +27,7 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..sweeps.benchmark import CRITERIA, benchmark, not_available
+    from ..sweeps.benchmark import CRITERIA, benchmark
     from ..sweeps.reports import BENCH_OUTPUTS, write_benchmark
 
     names = None
@@ -64,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
         show_progress=not args.no_progress,
     )
     if out is not None:
-        write_benchmark(out, res, options=out.manifest["options"], not_available=not_available())
+        write_benchmark(out, res, options=out.manifest["options"])
     if not args.quiet:
         for name, s in res.scores().items():
             print(

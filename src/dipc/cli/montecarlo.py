@@ -54,7 +54,7 @@ def _count(text: str) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..sweeps.montecarlo import Uncertainty, engine_models_friction, montecarlo
+    from ..sweeps.montecarlo import Uncertainty, montecarlo
     from ..sweeps.reports import MC_OUTPUTS, write_montecarlo
 
     try:
@@ -70,8 +70,6 @@ def run(args: argparse.Namespace) -> int:
         )
     except ValueError as exc:
         raise CLIError(str(exc)) from None
-    if unc.friction is not None and not engine_models_friction():
-        raise CLIError("--friction-range: not available yet (the batch engine does not model plant friction)")
     spec = resolve_sweep(args)
     if unc.has_realism and spec.get("realism") is not None:
         raise CLIError("--lag-range/--delay-range/--sensor-noise-range: not together with the realism options")

@@ -41,9 +41,6 @@ every level passes.
 Seeds: repetition ``r`` of level ``i`` of criterion number ``c`` uses
 ``SeedSequence([seed, c, i, r]).generate_state(1, uint64)[0]`` for every random draw of that run
 (noise samples, pulse times and heights, the initial direction); the per-run CSV records it.
-
-Where the batch engine of this installation cannot simulate an effect, its criterion is left out
-and :func:`not_available` says why.
 """
 
 from __future__ import annotations
@@ -63,7 +60,6 @@ from .success import DEFAULT_SWEEP_T_FINAL, Success
 __all__ = [
     "CRITERIA",
     "QUICK_CRITERIA",
-    "not_available",
     "Criterion",
     "benchmark_runset",
     "benchmark",
@@ -79,21 +75,6 @@ PULSE_MAX = 500.0
 MISMATCH = ("m_c", "m_p1", "m_p2", "L1", "L2", "J1", "J2")
 FRICTION = ("friction-viscous", "friction-coulomb")
 REALISM = ("actuator-lag", "measurement-noise", "measurement-delay")
-
-
-def not_available() -> dict[str, str]:
-    """Criteria this installation's batch engine cannot run, and why (empty when it runs all)."""
-    import inspect
-
-    from ..batch import simulate_batch
-    from .montecarlo import engine_models_friction
-
-    out = {}
-    if not engine_models_friction():
-        out |= {c: "the batch engine does not model plant friction" for c in FRICTION}
-    if "realism" not in inspect.signature(simulate_batch).parameters:
-        out |= {c: "the batch engine does not take dipc.Realism" for c in REALISM}
-    return out
 
 
 @dataclass(frozen=True)
@@ -336,13 +317,10 @@ def benchmark(
 ) -> BenchmarkResult:
     """Run the benchmark (``criteria``: names, default all of :data:`CRITERIA` or :data:`QUICK_CRITERIA`)."""
     pool = QUICK_CRITERIA if quick else CRITERIA
-    missing = not_available()
-    names = [c for c in pool if c not in missing] if criteria is None else list(criteria)
+    names = list(pool) if criteria is None else list(criteria)
     for c in names:
         if c not in pool:
             raise ValueError(f"--criteria: unknown criterion {c!r}; choose from {', '.join(pool)}")
-        if c in missing:
-            raise ValueError(f"--criteria: {c} is not available here: {missing[c]}")
     crits = {c: pool[c] for c in names}
     rs, table = benchmark_runset(
         controllers, criteria=crits, seed=seed, x0=x0, params=params, t_final=t_final, **settings

@@ -39,19 +39,9 @@ from .runset import RunSet
 from .stats import wilson_interval
 from .success import DEFAULT_SWEEP_T_FINAL, Success
 
-__all__ = ["Uncertainty", "montecarlo_runset", "montecarlo", "MonteCarloResult", "engine_models_friction"]
+__all__ = ["Uncertainty", "montecarlo_runset", "montecarlo", "MonteCarloResult"]
 
 _DRAWN = ("m_c", "m_p1", "m_p2", "L1", "L2", "J1", "J2", "b0", "b1", "b2", "phi1", "phi2")
-
-
-def engine_models_friction() -> bool:
-    """Whether the batch engine applies the plant's friction (a 20-step probe with and without)."""
-    from ..batch import simulate_batch
-
-    x0 = np.array([0.0, 1.0, 0.0, 0.0, 0.0, 0.0])
-    a = simulate_batch(None, x0, params=DIPCParams(), t_final=0.02).x_final[0]
-    b = simulate_batch(None, x0, params=DIPCParams(b0=5.0), t_final=0.02).x_final[0]
-    return bool(a[1] != b[1])
 
 
 @dataclass(frozen=True)
@@ -236,8 +226,6 @@ def montecarlo(
     **settings,
 ) -> MonteCarloResult:
     """Run the Monte Carlo study (see the module docstring); ``out`` a :class:`SweepDir` to resume."""
-    if uncertainty.friction is not None and not engine_models_friction():
-        raise ValueError("--friction-range: not available yet (the batch engine does not model plant friction)")
     rs, drawn = montecarlo_runset(
         controllers, n=n, uncertainty=uncertainty, seed=seed, x0=x0, params=params, t_final=t_final, **settings
     )

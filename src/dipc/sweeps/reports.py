@@ -215,7 +215,7 @@ def _score_rows(scores: dict, crits) -> tuple[list[str], list[list[str]], list[l
     return header, rows, crit_rows
 
 
-def write_benchmark(d, res, *, options: dict, not_available: dict) -> dict:
+def write_benchmark(d, res, *, options: dict) -> dict:
     """Write a benchmark result to ``d``; returns the summary."""
     from . import figures
 
@@ -274,7 +274,6 @@ def write_benchmark(d, res, *, options: dict, not_available: dict) -> dict:
             }
             for c, v in res.criteria.items()
         },
-        "not_available": not_available,
         "scores": scores,
     }
     d.write_text("summary.json", json_text(summary))
@@ -287,7 +286,5 @@ def write_benchmark(d, res, *, options: dict, not_available: dict) -> dict:
         "",
         *md,
     ]
-    if not_available:
-        rep += ["", "Not in this benchmark yet:", ""] + [f"* {k}: {v}" for k, v in not_available.items()]
     d.write_text("report.md", "\n".join(rep) + "\n")
     return summary
