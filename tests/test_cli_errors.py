@@ -354,3 +354,11 @@ def test_record_every_stores_every_kth_sample(tmp_path, capsys):
     line = one_error([*argv[:-2], "--t-final", "1e5"], capsys, "--record-every")
     k = int(line.split("--record-every ")[1].split()[0])
     assert config.check_run_size(1e5, 1e-3, record_every=k).bytes <= config.MAX_RUN_BYTES
+
+
+def test_a_range_that_starts_negative_is_a_value(tmp_path):
+    """``--phi1-range -0.5,0.5`` (the documented form) is the option's value, not an unknown option."""
+    out = tmp_path / "roa"
+    argv = ["roa", "--controller", "lqr", "--grid", "3x3", "--t-final", "1", "--out", str(out)]
+    assert main([*argv, "--phi1-range", "-0.5,0.5", "--phi2-range", "-1e-1,0.1"]) == 0
+    assert (out / "summary.json").is_file()

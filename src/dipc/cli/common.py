@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import re
 from pathlib import Path
 
 from ..config import ConfigError, check_path_text
@@ -35,8 +36,19 @@ class CLIError(Exception):
     """Bad input from the user: printed as one line on stderr, exit code 2."""
 
 
+#: What argparse takes for a value, not an option, when it starts with '-': a negative number or a
+#: comma list that starts with one (``--phi1-range -0.5,0.5``, ``--noise-std -1,...`` to be refused).
+_NEGATIVE_VALUE = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?(,.*)?$")
+
+
 class Parser(argparse.ArgumentParser):
-    """ArgumentParser whose errors are one line on stderr and exit code 2."""
+    """ArgumentParser whose errors are one line on stderr and exit code 2, and which takes a value
+    such as ``-0.5,0.5`` after an option as that option's value (argparse alone only knows plain
+    negative numbers; dipc has no option that looks like a number)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_VALUE
 
     def error(self, message: str):  # type: ignore[override]
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
