@@ -362,3 +362,15 @@ def test_a_range_that_starts_negative_is_a_value(tmp_path):
     argv = ["roa", "--controller", "lqr", "--grid", "3x3", "--t-final", "1", "--out", str(out)]
     assert main([*argv, "--phi1-range", "-0.5,0.5", "--phi2-range", "-1e-1,0.1"]) == 0
     assert (out / "summary.json").is_file()
+
+
+@pytest.mark.parametrize("command", ["roa", "montecarlo", "benchmark", "tune"])
+@pytest.mark.parametrize("out", ["", "x" * 300])
+def test_sweep_out_empty_or_too_long(command, out, capsys, tmp_path, monkeypatch):
+    """An empty or over-long --out of a sweep or of dipc tune is one line and exit 2, nothing written."""
+    monkeypatch.chdir(tmp_path)
+    extra = ["--controller", "lqr"] + (["--cost", "itae", "--budget", "2"] if command == "tune" else [])
+    assert main([command, *extra, "--out", out]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--out" in err
+    assert list(tmp_path.iterdir()) == []

@@ -15,7 +15,7 @@ import copy
 import json
 import math
 
-from .common import CLIError, nonnegative_int, parse_assignments, positive_int
+from .common import CLIError, nonnegative_int, parse_assignments, path_arg, positive_int
 from .options import STATE_OPTS, add_run_options, build_run, load_config
 
 __all__ = ["ALL_CONTROLLERS", "add_sweep_options", "resolve_sweep", "sweep_dir", "manifest_of", "parse_pair"]
@@ -43,7 +43,13 @@ def add_sweep_options(p) -> None:
         default=None,
         help=f"horizon [s] (default {DEFAULT_SWEEP_T_FINAL:g}: the DB-SMC's slow cart mode, docs/robustness.md)",
     )
-    p.add_argument("--out", metavar="DIR", default=None, help="write the per-run CSV, figures, summary.json, report.md")
+    p.add_argument(
+        "--out",
+        type=path_arg("--out"),
+        metavar="DIR",
+        default=None,
+        help="write the per-run CSV, figures, summary.json, report.md",
+    )
     p.add_argument("--force", action="store_true", help="overwrite an --out DIR that holds a sweep of other options")
     p.add_argument(
         "--scheduler",

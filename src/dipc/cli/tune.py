@@ -8,7 +8,7 @@ import sys
 import time
 from pathlib import Path
 
-from .common import CLIError, nonnegative_int, parse_assignments, positive_float, positive_int
+from .common import CLIError, nonnegative_int, parse_assignments, path_arg, positive_float, positive_int
 from .options import STATE_OPTS, add_run_options, build_run
 
 SCHEDULERS = ("local",)
@@ -39,7 +39,13 @@ def register(sub) -> None:
         "(defaults x0 = phi1 = phi2 = 1, effort = 0.01, penalty = 100)",
     )
     p.add_argument("--budget", type=positive_int, default=None, help="number of evaluations (the start included)")
-    p.add_argument("--out", metavar="DIR", default=None, help="output directory (created; a rerun resumes in it)")
+    p.add_argument(
+        "--out",
+        type=path_arg("--out"),
+        metavar="DIR",
+        default=None,
+        help="output directory (created; a rerun resumes in it)",
+    )
     p.add_argument("--seed", type=nonnegative_int, default=0, help="optimiser seed (default 0)")
     p.add_argument("--popsize", type=positive_int, default=None, help="CMA-ES population (default: cma's 4 + 3 ln n)")
     p.add_argument("--sigma0", type=positive_float, default=0.25, help="initial step, fraction of each range (0.25)")
