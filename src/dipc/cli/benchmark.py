@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from .common import CLIError
-from .sweep_options import add_sweep_options, resolve_sweep, sweep_dir
+from .sweep_options import add_sweep_options, print_out_path, resolve_sweep, run_sweep
 
 
 def register(sub) -> None:
@@ -41,36 +41,22 @@ def run(args: argparse.Namespace) -> int:
         if t is not None and t / 2.0 - 1.0 <= 0.3:
             raise CLIError("--t-final: the perturbation criterion needs t_final > 2.6 s (pulses in [1 s, t_final / 2])")
     spec = resolve_sweep(args)
-    out = sweep_dir("benchmark", args)
-    if out is not None:
-        out.open(BENCH_OUTPUTS + ("summary.json", "report.md"))
-    res = benchmark(
-        spec["controllers"],
+    res, out = run_sweep(
+        "benchmark",
+        args,
+        spec,
+        BENCH_OUTPUTS,
+        benchmark,
+        write_benchmark,
         quick=args.quick,
         criteria=names,
-        seed=args.seed,
-        x0=spec["x0"] if spec["state_given"] else None,
-        params=spec["params"],
-        success=spec["success"],
-        t_final=spec["t_final"],
-        dt=spec["dt"],
-        substeps=spec["substeps"],
-        track_limit=spec["track_limit"],
-        u_max=spec["u_max"],
         base_realism=spec.get("realism"),
-        out=out,
-        scheduler=args.scheduler,
-        chunk_size=args.chunk_size,
-        show_progress=not args.no_progress,
     )
-    if out is not None:
-        write_benchmark(out, res, options=out.manifest["options"])
     if not args.quiet:
         for name, s in res.scores().items():
             print(
                 f"{name}: overall {s['overall']:.3f}  "
                 + " ".join(f"{c}={v['score']:.2f}" for c, v in s["criteria"].items())
             )
-        if out is not None:
-            print(f"-> {out.path}")
+        print_out_path(out)
     return 0

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from .common import CLIError, finite_float
-from .sweep_options import add_sweep_options, parse_pair, resolve_sweep, sweep_dir
+from .common import CLIError, finite_float, positive_int
+from .sweep_options import add_sweep_options, parse_pair, print_out_path, resolve_sweep, run_sweep
 
 
 def register(sub) -> None:
@@ -20,7 +20,7 @@ def register(sub) -> None:
         conflict_handler="resolve",
     )
     add_sweep_options(p)
-    p.add_argument("--n", type=_count, default=1000, help="number of drawn cases (default 1000)")
+    p.add_argument("--n", type=positive_int, default=1000, help="number of drawn cases (default 1000)")
     for name, what in (("mass", "m_c, m_p1, m_p2"), ("length", "L1, L2"), ("inertia", "J1, J2")):
         p.add_argument(
             f"--{name}-uncertainty",
@@ -43,16 +43,6 @@ def register(sub) -> None:
     p.set_defaults(handler=run)
 
 
-def _count(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-    return v
-
-
 def run(args: argparse.Namespace) -> int:
     from ..sweeps.montecarlo import Uncertainty, montecarlo
     from ..sweeps.reports import MC_OUTPUTS, write_montecarlo
@@ -73,34 +63,20 @@ def run(args: argparse.Namespace) -> int:
     spec = resolve_sweep(args)
     if unc.has_realism and spec.get("realism") is not None:
         raise CLIError("--lag-range/--delay-range/--sensor-noise-range: not together with the realism options")
-    out = sweep_dir("montecarlo", args)
-    if out is not None:
-        out.open(MC_OUTPUTS + ("summary.json", "report.md"))
-    res = montecarlo(
-        spec["controllers"],
+    res, out = run_sweep(
+        "montecarlo",
+        args,
+        spec,
+        MC_OUTPUTS,
+        montecarlo,
+        write_montecarlo,
         n=args.n,
         uncertainty=unc,
-        seed=args.seed,
-        x0=spec["x0"] if spec["state_given"] else None,
-        params=spec["params"],
-        success=spec["success"],
-        t_final=spec["t_final"],
-        dt=spec["dt"],
-        substeps=spec["substeps"],
-        u_max=spec["u_max"],
-        track_limit=spec["track_limit"],
         realism=spec.get("realism"),
-        out=out,
-        scheduler=args.scheduler,
-        chunk_size=args.chunk_size,
-        show_progress=not args.no_progress,
     )
-    if out is not None:
-        write_montecarlo(out, res, options=out.manifest["options"])
     if not args.quiet:
         for name, c in res.summary()["controllers"].items():
             lo, hi = c["wilson95"]
             print(f"{name}: {100 * c['fraction']:.1f} % succeed (95 % Wilson [{100 * lo:.1f}, {100 * hi:.1f}] %)")
-        if out is not None:
-            print(f"-> {out.path}")
+        print_out_path(out)
     return 0

@@ -18,7 +18,16 @@ import math
 from .common import CLIError, nonnegative_int, parse_assignments, path_arg, positive_int
 from .options import STATE_OPTS, add_run_options, build_run, load_config
 
-__all__ = ["ALL_CONTROLLERS", "add_sweep_options", "resolve_sweep", "sweep_dir", "manifest_of", "parse_pair"]
+__all__ = [
+    "ALL_CONTROLLERS",
+    "add_sweep_options",
+    "resolve_sweep",
+    "sweep_dir",
+    "manifest_of",
+    "parse_pair",
+    "run_sweep",
+    "print_out_path",
+]
 
 #: What ``--controller all`` selects.
 ALL_CONTROLLERS = ("dbsmc", "lqr", "smc")
@@ -194,7 +203,9 @@ def manifest_of(command: str, args) -> dict:
 
 
 def sweep_dir(command: str, args, outputs=()):
-    """A checked :class:`dipc.sweeps.runner.SweepDir` for ``--out`` (None without ``--out``)."""
+    """A checked :class:`dipc.sweeps.runner.SweepDir` for ``--out`` (None without ``--out``); with
+    ``outputs`` (the file names the command writes) it is opened for them, ``summary.json`` and
+    ``report.md``."""
     from ..sweeps.runner import SweepDir, check_scheduler
 
     try:
@@ -208,4 +219,42 @@ def sweep_dir(command: str, args, outputs=()):
         d.check()
     except ValueError as exc:
         raise CLIError(str(exc)) from None
+    if outputs:
+        d.open(tuple(outputs) + ("summary.json", "report.md"))
     return d
+
+
+def run_sweep(command: str, args, spec: dict, outputs, sweep, write, **options):
+    """The run of ``dipc montecarlo`` and ``dipc benchmark``: the checked ``--out`` directory opened
+    for ``outputs`` (:func:`sweep_dir`), ``sweep(controllers, out=..., **options, ...)`` with the
+    settings both pass alike (the seed; the initial state, ``None`` for the sweep's default unless one
+    was given; the plant, success test and run settings of ``spec`` from :func:`resolve_sweep`;
+    ``--scheduler``, ``--chunk-size``, ``--no-progress``), then ``write(out, result, options=...)``.
+    Returns the result and the directory (``None`` without ``--out``)."""
+    out = sweep_dir(command, args, outputs)
+    res = sweep(
+        spec["controllers"],
+        **options,
+        out=out,
+        seed=args.seed,
+        x0=spec["x0"] if spec["state_given"] else None,
+        params=spec["params"],
+        success=spec["success"],
+        t_final=spec["t_final"],
+        dt=spec["dt"],
+        substeps=spec["substeps"],
+        u_max=spec["u_max"],
+        track_limit=spec["track_limit"],
+        scheduler=args.scheduler,
+        chunk_size=args.chunk_size,
+        show_progress=not args.no_progress,
+    )
+    if out is not None:
+        write(out, res, options=out.manifest["options"])
+    return res, out
+
+
+def print_out_path(out) -> None:
+    """The last line of a sweep command: ``-> DIR`` where it wrote (nothing without ``--out``)."""
+    if out is not None:
+        print(f"-> {out.path}")
