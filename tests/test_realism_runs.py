@@ -22,17 +22,17 @@ def _same(a, b):
     assert a.x.tobytes() == b.x.tobytes() and a.u.tobytes() == b.u.tobytes() and a.u_cmd.tobytes() == b.u_cmd.tobytes()
 
 
-@pytest.mark.parametrize("method", ["numpy", "compiled"])
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
 @pytest.mark.parametrize(
     "realism",
     [Realism(), Realism(tau_u=0.0), Realism(delay=0.0), Realism(noise_std=0.0), Realism(noise_std=[0.0] * 6)],
 )
-def test_effect_off_is_the_ideal_run(method, realism):
-    ideal = dipc.simulate(dipc.DBSMC(), X0, t_final=1.0, backend=method)
-    run = dipc.simulate(dipc.DBSMC(), X0, t_final=1.0, backend=method, realism=realism, seed=3)
+def test_effect_off_is_the_ideal_run(backend, realism):
+    ideal = dipc.simulate(dipc.DBSMC(), X0, t_final=1.0, backend=backend)
+    run = dipc.simulate(dipc.DBSMC(), X0, t_final=1.0, backend=backend, realism=realism, seed=3)
     _same(run, ideal)
     assert run.y is None and "realism" not in run.settings
-    zero_friction = dipc.simulate(dipc.DBSMC(), X0, t_final=1.0, backend=method, params=dipc.DIPCParams(b0=0.0))
+    zero_friction = dipc.simulate(dipc.DBSMC(), X0, t_final=1.0, backend=backend, params=dipc.DIPCParams(b0=0.0))
     _same(zero_friction, ideal)
 
 
@@ -57,8 +57,8 @@ def test_pipeline_with_every_effect_zero_is_the_ideal_run():
 
 @pytest.mark.parametrize("d", [1, 3, 10])
 def test_delay_shifts_what_the_controller_sees(d):
-    for method in ("numpy", "compiled"):
-        run = dipc.simulate(dipc.LQR(), X0, t_final=0.5, backend=method, realism=Realism(delay=d * 1e-3))
+    for backend in ("numpy", "compiled"):
+        run = dipc.simulate(dipc.LQR(), X0, t_final=0.5, backend=backend, realism=Realism(delay=d * 1e-3))
         assert run.status == "ok"
         k = np.arange(run.t.size)
         assert np.array_equal(run.y, run.x[np.maximum(k - d, 0)])  # the first d+1 samples see x_0
@@ -71,9 +71,9 @@ def test_same_seed_same_noise_on_every_path(realism):
     p = dipc.DIPCParams(**FRICTION)
     seeds = dipc.batch.derive_seeds(11, 3)
     runs = {}
-    for method in ("numpy", "compiled"):
-        runs[method] = [
-            dipc.simulate(dipc.DBSMC(), X0, params=p, t_final=0.5, realism=realism, seed=int(s), backend=method)
+    for backend in ("numpy", "compiled"):
+        runs[backend] = [
+            dipc.simulate(dipc.DBSMC(), X0, params=p, t_final=0.5, realism=realism, seed=int(s), backend=backend)
             for s in seeds
         ]
     for a, b in zip(runs["numpy"], runs["compiled"]):
@@ -156,14 +156,14 @@ def test_viscous_friction_run_agrees_with_dop853():
     assert np.max(np.abs(run.x - dipc.simulate(ctrl, X0, t_final=1.0).x)) > 1e-4  # the friction matters
 
 
-@pytest.mark.parametrize("method", ["numpy", "compiled"])
-def test_friction_dissipates_along_rk4_runs(method):
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_friction_dissipates_along_rk4_runs(backend):
     """u = 0, friction at the top of the documented range, 1 ms RK4: the energy never rises (stable)."""
     top = {"b0": 5.0, "b1": 0.05, "b2": 0.05, "cf0": 10.0, "cf1": 0.05, "cf2": 0.05}
     for fr in (FRICTION, top, {"cf2": 0.05}, {"cf0": 10.0}):
         p = dipc.DIPCParams(**fr)
         x0 = np.array([0.0, 1.0, 1.0, -3.0, -1.0, 4.0])
-        run = dipc.simulate(None, x0, params=p, t_final=2.0, backend=method)
+        run = dipc.simulate(None, x0, params=p, t_final=2.0, backend=backend)
         E = np.array([dipc.energy(x, p) for x in run.x[: run.t.size]])
         assert np.all(np.diff(E) <= 1e-9), (fr, np.max(np.diff(E)))
 
