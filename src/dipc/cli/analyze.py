@@ -7,7 +7,7 @@ import warnings
 
 import numpy as np
 
-from .common import CLIError, check_output_path, parse_assignments, path_arg, positive_float
+from .common import CLIError, check_output_path, path_arg, positive_float
 
 
 def register(sub) -> None:
@@ -21,14 +21,20 @@ def register(sub) -> None:
         "settling-time estimate of the slowest mode, the dynamics on the sliding surface "
         "(DB-SMC: s_d2 = 0; SMC: s = 0) and where g2(x) changes sign.",
     )
-    p.add_argument("--controller", choices=sorted(c for c in CONTROLLERS if c != "none"), required=True)
+    p.add_argument(
+        "--controller",
+        choices=sorted(c for c in CONTROLLERS if c != "none"),
+        default=None,
+        help="control law (required unless --config has [controller] name)",
+    )
     p.add_argument("--set", action="append", metavar="NAME=VALUE", default=[], help="controller parameter (repeatable)")
     p.add_argument(
         "--param",
         action="append",
         metavar="NAME=VALUE",
         default=[],
-        help="plant parameter (repeatable); the controller keeps the nominal model unless --model-param",
+        help="plant parameter (repeatable); as in dipc simulate, the controller is designed on the same values "
+        "(friction-free) unless --model-param says otherwise",
     )
     p.add_argument(
         "--model-param",
@@ -38,10 +44,20 @@ def register(sub) -> None:
         help="parameter of the controller's design model (repeatable)",
     )
     p.add_argument(
+        "--config",
+        metavar="FILE.toml",
+        type=path_arg("--config"),
+        default=None,
+        help="TOML file as in dipc simulate (e.g. a dipc tune best.toml): its [controller], [plant] and [model] "
+        "tables, and [simulation] t_final for the nominal run; the other tables do not enter the analysis; "
+        "command-line options override it",
+    )
+    p.add_argument(
         "--t-final",
         type=positive_float,
-        default=20.0,
-        help="horizon of the nominal run from the paper's initial state [s] (default 20)",
+        default=None,
+        help="horizon of the nominal run from the paper's initial state [s] (default 20, or [simulation] t_final "
+        "in --config)",
     )
     p.add_argument("--no-run", action="store_true", help="skip the nominal run")
     p.add_argument(
@@ -110,33 +126,47 @@ def print_nominal(n: dict) -> None:
     )
 
 
+def _nominal_horizon(args) -> float | None:
+    """The nominal run's horizon: ``--t-final``, else ``[simulation] t_final`` of ``--config``, else 20 s
+    (None with ``--no-run``); checked before anything runs."""
+    from ..config import ConfigError, check_run_size
+    from .options import load_config
+
+    if args.no_run:
+        return None
+    t_final, label = args.t_final, "--t-final"
+    if t_final is None and args.config is not None:
+        sim = load_config(args.config).get("simulation", {})
+        if "t_final" in sim:
+            t_final, label = sim["t_final"], f"{args.config}: [simulation] t_final"
+    if t_final is None:
+        return 20.0
+    try:
+        check_run_size(t_final, 1e-3, labels={"t_final": label}, given={"t_final"})
+    except ConfigError as exc:
+        raise CLIError(str(exc)) from None
+    return float(t_final)
+
+
 def run(args) -> int:
     from ..analysis.summary import analyze_controller
-    from ..config import ConfigError, check_run_size
     from ..io import json_safe
     from .common import atomic_write
-    from .options import controller_from, plant_from
+    from .options import resolve_controller
 
     if args.json:
         check_output_path(args.json, "--json", (".json",))
-    if not args.no_run:
-        try:
-            check_run_size(args.t_final, 1e-3, labels={"t_final": "--t-final"}, given={"t_final"})
-        except ConfigError as exc:
-            raise CLIError(str(exc)) from None
-    plant = plant_from({}, parse_assignments(args.param, "--param"), "--param")
-    model = plant_from({}, parse_assignments(args.model_param, "--model-param"), "--model-param")
-    settings = parse_assignments(args.set, "--set")
-    origin = {k: f"--set {k}" for k in settings}
-    controller = controller_from(
-        args.controller, settings, origin, model, "--model-param" if args.model_param else None
-    )
+    t_final = _nominal_horizon(args)
+    plant, controller = resolve_controller(args)
+    if controller.name == "none":
+        raise CLIError("--controller is required (or [controller] name in --config)")
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error", RuntimeWarning)
-            a = analyze_controller(controller, plant, None if args.no_run else args.t_final)
+            a = analyze_controller(controller, plant, t_final)
     except (ArithmeticError, RuntimeWarning, np.linalg.LinAlgError) as exc:
-        who = "--param" if args.param else "--model-param" if args.model_param else "--set"
+        who = next((o for o, v in (("--param", args.param), ("--model-param", args.model_param)) if v), None)
+        who = who or ("--config" if args.config and not args.set else "--set")
         raise CLIError(f"{who}: the analysis fails on these values ({exc})") from None
     print_linear(a, controller)
     if "nominal_run" in a:

@@ -34,6 +34,7 @@ __all__ = [
     "build_run",
     "flag_type",
     "controller_from",
+    "resolve_controller",
 ]
 
 #: (state name, flag without ``--``) of the initial-state options.
@@ -273,15 +274,27 @@ def _resolve_alias(f: Field, values: dict[str, Any], labels: dict[str, str], giv
     given.add(target)
 
 
+def _plant_and_controller(src: _Source):
+    args = src.args
+    plant_where = f"{src.file}: [plant]" if src.table("plant") else None
+    plant = plant_from(src.table("plant"), parse_assignments(args.param, "--param"), "--param", plant_where)
+    model = _design_model(plant, src)
+    return plant, _controller(src, model, _model_who(src))
+
+
+def resolve_controller(args):
+    """``(plant, controller)`` of ``--config`` ([plant], [model], [controller]), ``--param``,
+    ``--model-param``, ``--controller`` and ``--set``, resolved as :func:`build_run` does (for the
+    commands that take a controller but not a run, such as ``dipc analyze``)."""
+    return _plant_and_controller(_Source(args))
+
+
 def build_run(args) -> dict[str, Any]:
     """Resolve config + options into the arguments of :func:`dipc.simulate` (used by tests too):
     ``controller``, ``x0``, ``params`` and the ``[simulation]`` settings.  The run's size is
     checked before anything is allocated (:func:`dipc.config.check_run_size`)."""
     src = _Source(args)
-    plant_where = f"{src.file}: [plant]" if src.table("plant") else None
-    plant = plant_from(src.table("plant"), parse_assignments(args.param, "--param"), "--param", plant_where)
-    model = _design_model(plant, src)
-    controller = _controller(src, model, _model_who(src))
+    plant, controller = _plant_and_controller(src)
     sim, labels, given = _table_values(src, "simulation")
     x0 = np.array([sim.pop(k) for k in STATE_NAMES], dtype=np.float64)
     try:
