@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import dipc
+from dipc.sweeps import runset as runset_module
 from dipc.tuning import Cost, Problem, evaluate, make_scenarios, make_space, tune
-from dipc.tuning import problem as problem_module
 from dipc.tuning.files import read_history
 
 
@@ -71,8 +71,8 @@ def test_unstable_candidate_is_rejected_without_simulation(monkeypatch):
     assert ctrl is None and v > 1.0
     assert not dipc.analysis.linear.closed_loop(dipc.DBSMC(Delta=0.2)).stable
     calls = []
-    real = problem_module.simulate_batch
-    monkeypatch.setattr(problem_module, "simulate_batch", lambda *a, **k: calls.append(1) or real(*a, **k))
+    real = runset_module.simulate_batch  # evaluate runs a population through dipc.sweeps.runset.run_chunk
+    monkeypatch.setattr(runset_module, "simulate_batch", lambda *a, **k: calls.append(1) or real(*a, **k))
     ev = evaluate(pr, [bad])
     assert calls == [] and ev.rejected.tolist() == [True] and ev.failed.tolist() == [-1]
     assert ev.cost[0] == pytest.approx(3 * pr.cost.penalty * v)

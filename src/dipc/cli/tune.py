@@ -11,7 +11,8 @@ from pathlib import Path
 from .common import CLIError, nonnegative_int, parse_assignments, path_arg, positive_float, positive_int
 from .options import STATE_OPTS, add_run_options, build_run
 
-SCHEDULERS = ("local",)
+#: How long ``--scheduler tcp://HOST:PORT`` waits for the scheduler before exit 2 [s].
+CONNECT_TIMEOUT_S = 30.0
 
 
 def register(sub) -> None:
@@ -60,10 +61,17 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--scheduler",
-        choices=SCHEDULERS,
         default="local",
-        help="where the batch runs: 'local' only (one batch call per population on this machine's cores; "
-        "the sweeps' Dask runner distributes run sets, not the tuner's populations)",
+        metavar="local|tcp://HOST:PORT",
+        help="where each population runs: 'local' (default: one batch call on this machine's cores) or an "
+        "existing Dask scheduler (needs dipc[dask]): the population's runs cut into --chunk-size chunks on its "
+        "workers; the same history either way",
+    )
+    p.add_argument(
+        "--chunk-size",
+        type=positive_int,
+        default=None,
+        help="runs per Dask task with --scheduler tcp://... (default: one candidate's scenario set)",
     )
     p.add_argument(
         "--compare",
@@ -83,6 +91,25 @@ def _check_out(out: str | None) -> Path:
     if p.exists() and not p.is_dir():
         raise CLIError(f"--out: {out!r} exists and is not a directory")
     return p
+
+
+def _connect(scheduler: str):
+    """``(client, close)`` for ``--scheduler``: no client for ``local``, else the sweeps runner's
+    Dask client (:func:`dipc.sweeps.runner.connect`); a bad or unreachable address is exit 2."""
+    if scheduler == "local":
+        return None, lambda: None
+    from ..sweeps.runner import check_scheduler, connect
+
+    if not scheduler.startswith("tcp://"):
+        raise CLIError(f"--scheduler must be 'local' or tcp://HOST:PORT, got {scheduler!r}")
+    try:
+        check_scheduler(scheduler)
+        return connect(scheduler, timeout=CONNECT_TIMEOUT_S)
+    except ValueError as exc:
+        raise CLIError(str(exc).splitlines()[0]) from None
+    except OSError as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise CLIError(f"--scheduler: cannot reach the Dask scheduler {scheduler}: {msg}") from None
 
 
 def _command(args: argparse.Namespace) -> str:
@@ -173,16 +200,22 @@ def run(args: argparse.Namespace) -> int:
         settings = optimiser_settings(args.seed, args.popsize, args.sigma0)
     except ValueError as exc:
         raise CLIError(str(exc)) from None
+    client, close = _connect(args.scheduler)
     t0 = time.perf_counter()
-    result = tune(
-        problem,
-        args.budget,
-        out,
-        seed=args.seed,
-        popsize=args.popsize,
-        sigma0=args.sigma0,
-        progress=not args.no_progress,
-    )
+    try:
+        result = tune(
+            problem,
+            args.budget,
+            out,
+            seed=args.seed,
+            popsize=args.popsize,
+            sigma0=args.sigma0,
+            progress=not args.no_progress,
+            client=client,
+            chunk_size=args.chunk_size,
+        )
+    finally:
+        close()
     wall = time.perf_counter() - t0
     best = result.best
     ctrl = problem.space.build(best["params"])

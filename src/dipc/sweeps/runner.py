@@ -28,7 +28,7 @@ from ..io import atomic_write
 from ..progress import progress
 from .runset import RESULT_COLUMNS, RunSet, run_chunk
 
-__all__ = ["SweepDir", "execute", "chunk_bounds", "DEFAULT_CHUNK", "check_scheduler", "DASK_MISSING"]
+__all__ = ["SweepDir", "execute", "chunk_bounds", "DEFAULT_CHUNK", "check_scheduler", "connect", "DASK_MISSING"]
 
 DEFAULT_CHUNK = 1024
 MANIFEST = "sweep.json"
@@ -191,24 +191,36 @@ def execute(
     return np.vstack([parts[i] for i in range(len(bounds))])
 
 
-def _run_dask(rs, bounds, todo, scheduler, done, show_progress, desc) -> None:
+def connect(scheduler, *, timeout: float = 30):
+    """``(client, close)``: a ``distributed.Client`` for ``scheduler`` (``"local"``: a LocalCluster of
+    one worker process; ``"tcp://HOST:PORT"``: that scheduler, waiting at most ``timeout`` s for it)
+    and the function that closes it (and its cluster).  A Client of the caller's is returned as it is,
+    with a ``close`` that does nothing.  Raises ``OSError`` when the scheduler cannot be reached."""
     from distributed import Client, LocalCluster
 
-    cluster = None
     if not isinstance(scheduler, str):  # a Client of the caller's: used, not closed
-        _submit_all(scheduler, rs, bounds, todo, done, show_progress, desc)
-        return
+        return scheduler, lambda: None
+    cluster = None
     if scheduler == "local":
         cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None)
         client = Client(cluster)
     else:
-        client = Client(scheduler, timeout=30)
-    try:
-        _submit_all(client, rs, bounds, todo, done, show_progress, desc)
-    finally:
+        client = Client(scheduler, timeout=timeout)
+
+    def close() -> None:
         client.close()
         if cluster is not None:
             cluster.close()
+
+    return client, close
+
+
+def _run_dask(rs, bounds, todo, scheduler, done, show_progress, desc) -> None:
+    client, close = connect(scheduler)
+    try:
+        _submit_all(client, rs, bounds, todo, done, show_progress, desc)
+    finally:
+        close()
 
 
 def _submit_all(client, rs, bounds, todo, done, show_progress, desc) -> None:

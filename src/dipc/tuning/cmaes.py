@@ -77,8 +77,13 @@ def tune(
     sigma0: float = 0.25,
     progress: bool = True,
     on_generation: Callable[[list[dict[str, Any]]], None] | None = None,
+    client: Any = None,
+    chunk_size: int | None = None,
 ) -> TuneResult:
-    """Tune ``problem`` with CMA-ES to ``budget`` evaluations, recording (and resuming) in ``out_dir``."""
+    """Tune ``problem`` with CMA-ES to ``budget`` evaluations, recording (and resuming) in ``out_dir``.
+
+    ``client`` (a ``distributed.Client``) runs each population on its Dask workers in chunks of
+    ``chunk_size`` runs (:func:`dipc.tuning.problem.evaluate`); the history is the same."""
     import cma
 
     from ..progress import progress as bar_of
@@ -120,7 +125,7 @@ def tune(
             fresh.append({"cost": r["cost"], "rejected": r["rejected"], "failed": r["failed"]})
         todo = cands[known:]
         if todo:
-            ev = evaluate(problem, todo)
+            ev = evaluate(problem, todo, client=client, chunk_size=chunk_size)
             fresh += [
                 {"cost": float(j), "rejected": bool(rj), "failed": int(f)}
                 for j, rj, f in zip(ev.cost, ev.rejected, ev.failed)

@@ -1,5 +1,7 @@
 """A tuning problem (search space + cost + scenario set + run settings) and its evaluation:
-a whole population of candidates is one :func:`dipc.batch.simulate_batch` call."""
+a whole population of candidates is one run set (:func:`population_runset`, candidates x
+scenarios), run as one :func:`dipc.batch.simulate_batch` call on this machine, or cut into chunks
+on a Dask cluster (``client``, :func:`dipc.sweeps.execute`) with the same numbers."""
 
 from __future__ import annotations
 
@@ -9,12 +11,15 @@ from typing import Any
 
 import numpy as np
 
-from ..batch import simulate_batch, stack_controllers
+from ..sweeps.output import col
+from ..sweeps.runner import execute
+from ..sweeps.runset import DIST_NAMES, RunSet
+from ..tables import metric_names
 from .costs import Cost
 from .scenarios import ScenarioSet
 from .space import SearchSpace
 
-__all__ = ["Problem", "Evaluation", "evaluate"]
+__all__ = ["Problem", "Evaluation", "evaluate", "population_runset"]
 
 
 @dataclass(frozen=True)
@@ -61,9 +66,46 @@ class Evaluation:
     failed_runs: np.ndarray
 
 
-def evaluate(problem: Problem, candidates: Sequence[Mapping[str, float]], *, progress: bool = False) -> Evaluation:
-    """Cost of every candidate (parameter dicts): the admissible ones over the whole scenario set
-    in one batch call, the rejected ones (:meth:`SearchSpace.violation`) without simulation."""
+def population_runset(problem: Problem, controllers: Sequence) -> RunSet:
+    """The runs of ``controllers`` over the scenario set, candidate-major: run ``i S + s`` is
+    controller ``i`` on scenario ``s`` (its initial state, plant, disturbance, realism and seed)."""
+    sc = problem.scenarios
+    S, A = len(sc), len(controllers)
+    scen = np.tile(np.arange(S), A)
+    dist = np.array([[getattr(d, n) for n in DIST_NAMES] for d in sc.disturbances], dtype=np.float64)
+    return RunSet(
+        controllers=tuple(controllers),
+        names=tuple(f"candidate{i}" for i in range(A)),
+        ctrl=np.repeat(np.arange(A), S),
+        x0=sc.x0s[scen],
+        plants=tuple(sc.params),
+        plant=scen,
+        t_final=sc.t_final,
+        dt=problem.dt,
+        substeps=problem.substeps,
+        u_max=problem.u_max,
+        track_limit=problem.track_limit,
+        disturbance=dist[scen],
+        seeds=np.asarray(sc.seeds)[scen],
+        realisms=tuple(sc.realisms),
+        realism=scen,
+    )
+
+
+def evaluate(
+    problem: Problem,
+    candidates: Sequence[Mapping[str, float]],
+    *,
+    progress: bool = False,
+    client: Any = None,
+    chunk_size: int | None = None,
+) -> Evaluation:
+    """Cost of every candidate (parameter dicts): the admissible ones over the whole scenario set,
+    the rejected ones (:meth:`SearchSpace.violation`) without simulation.
+
+    Without ``client`` the admissible candidates' runs are one batch call on this machine; with a
+    ``distributed.Client`` they are cut into chunks of ``chunk_size`` runs (default: one
+    candidate's scenario set) run on its workers and gathered, with the same numbers."""
     sc = problem.scenarios
     S, P = len(sc), len(candidates)
     cost = np.empty(P)
@@ -82,26 +124,16 @@ def evaluate(problem: Problem, candidates: Sequence[Mapping[str, float]], *, pro
             admitted.append(i)
             ctrls.append(ctrl)
     if admitted:
-        kinds, packed = stack_controllers(ctrls)
+        rs = population_runset(problem, ctrls)
+        chunk = len(rs) if client is None else (chunk_size or S)
+        res = execute(rs, chunk_size=chunk, scheduler=client, show_progress=progress, desc="evaluate")
+        code = col(res, "code").astype(np.int64)
+        metrics = {m: col(res, m) for m in metric_names()}
         A = len(admitted)
-        res = simulate_batch(
-            (np.repeat(kinds, S), np.repeat(packed, S, axis=0)),
-            np.tile(sc.x0s, (A, 1)),
-            params=list(sc.params) * A,
-            t_final=sc.t_final,
-            dt=problem.dt,
-            substeps=problem.substeps,
-            disturbance=list(sc.disturbances) * A,
-            realism=list(sc.realisms) * A,
-            u_max=problem.u_max,
-            track_limit=problem.track_limit,
-            seeds=np.tile(sc.seeds, A),
-            progress=progress,
-        )
-        j = problem.cost.per_run(res.code, res.t_fail, res.metrics, sc.t_final).reshape(A, S)
+        j = problem.cost.per_run(code, col(res, "t_fail"), metrics, sc.t_final).reshape(A, S)
         idx = np.array(admitted)
         per_run[idx] = j
         cost[idx] = j.mean(axis=1)
-        failed_runs[idx] = res.code.reshape(A, S) != 0
+        failed_runs[idx] = code.reshape(A, S) != 0
         failed[idx] = failed_runs[idx].sum(axis=1)
     return Evaluation(cost=cost, rejected=rejected, failed=failed, per_run=per_run, failed_runs=failed_runs)
