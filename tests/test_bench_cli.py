@@ -27,6 +27,8 @@ def test_bench_quick_json(tmp_path, capsys):
         assert name in text.out
     assert "[bench]" in text.err  # progress on stderr
     assert "the ideal compiled step (alternating; target <= 1.5x)" in text.out
+    assert "tune lqr itae (5 scenarios)" in text.out and "2000 evaluations in " in text.out
+    assert "target <= 120 s on 2 cores" in text.out
 
 
 def test_bench_sizes_and_skip(tmp_path):
@@ -49,6 +51,8 @@ def test_bench_sizes_and_skip(tmp_path):
                 "python-control",
                 "--skip",
                 "numpy",
+                "--skip",
+                "tune",
                 "--no-progress",
                 "--json",
                 str(out),

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from dipc.bench import LANES_ONE, METHODS, BenchSettings, run_bench, steps_of
+from dipc.bench import LANES_ONE, METHODS, TUNE_BUDGET, BenchSettings, run_bench, steps_of
 
 
 def test_steps_of_needs_whole_milliseconds():
@@ -35,10 +35,28 @@ def test_run_bench_rows_agree_with_the_reference():
     dev = {r.method: r.deviation for r in rep.rows}
     assert dev["numpy"] < 1e-12 and dev["compiled"] == 0.0 and dev["compiled-batch"] < 1e-12
     assert dev["solve_ivp"] < 1e-6
-    roa = {f"roa 101x101 ({c})" for c in ("dbsmc", "lqr", "smc")}  # the sweep row (SWEEPS)
-    assert {r.method for r in rep.extra} == {"solve_ivp, continuous u", LANES_ONE} | roa
+    roa = {f"roa 101x101 ({c})" for c in ("dbsmc", "lqr", "smc")}  # the study rows (STUDIES)
+    tune = "tune lqr itae (50 scenarios)"
+    assert {r.method for r in rep.extra} == {"solve_ivp, continuous u", LANES_ONE, tune} | roa
+    # the tune row: the start and 4 generations of cma's default population (9 for LQR's 7 parameters)
+    tt = rep.tune
+    assert (tt.controller, tt.cost, tt.scenarios, tt.t_final) == ("lqr", "itae", 50, 0.02)
+    assert (tt.evaluations, tt.generations) == (1 + 4 * 9, 4) and tt.wall > 0
+    assert tt.projected(TUNE_BUDGET) == pytest.approx(TUNE_BUDGET * tt.wall / tt.evaluations)
+    note = rep.row(tune).note
+    assert f"{TUNE_BUDGET} evaluations in {tt.projected(TUNE_BUDGET):.1f} s; target <= 120 s" in note
     assert rep.lanes_speedup() == pytest.approx(rep.row(LANES_ONE).seconds / rep.row("compiled-batch").seconds)
     assert [m for m, _ in rep.speedups("compiled")] == ["solve_ivp", "numpy", "compiled-batch"]
     assert rep.realistic_ratio > 0 and rep.row("compiled-realistic").deviation > 0  # the realism changes the run
     assert [c.controller for c in rep.laws] == ["dbsmc", "lqr", "smc", "none"]
     assert all(c.compiled_s > 0 and c.python_s > 0 for c in rep.laws)
+
+
+def test_skip_names_the_study_rows():
+    s = BenchSettings(
+        t_final=0.02, n_batch=4, repeats=1, slow_repeats=1, law_calls=100, skip=frozenset(METHODS) | {"roa"}
+    )
+    rep = run_bench(s)
+    assert rep.rows == [] and [r.method for r in rep.extra] == ["tune lqr itae (50 scenarios)"]
+    rep = run_bench(BenchSettings(**{**s.__dict__, "skip": frozenset(METHODS) | {"roa", "tune"}}))
+    assert rep.extra == [] and rep.tune is None

@@ -9,7 +9,7 @@ import argparse
 import json
 import sys
 
-from ..bench import METHODS
+from ..bench import SKIP_NAMES
 from .common import CLIError, atomic_write, check_output_path, path_arg, positive_float, positive_int
 
 
@@ -20,7 +20,9 @@ def register(sub) -> None:
         description="Benchmark one closed loop (nominal plant, DB-SMC, x0=0, phi1=pi/12, phi2=0.1, 10 s, "
         "control at 1 kHz) with python-control, scipy solve_ivp, dipc's numpy path, dipc's compiled "
         "path and the compiled batch, in one process; print median times, ns per step, "
-        "trajectory-steps per second and ratios, and each controller's cost per evaluation.",
+        "trajectory-steps per second and ratios, and each controller's cost per evaluation; then the "
+        "study rows against their targets: dipc roa's default grid (roa) and a few CMA-ES generations of "
+        "dipc tune --controller lqr --cost itae over 50 scenarios, projected to 2000 evaluations (tune).",
         epilog="Example: dipc bench --json bench.json",
     )
     p.add_argument(
@@ -47,9 +49,9 @@ def register(sub) -> None:
         "--skip",
         action="append",
         default=[],
-        choices=METHODS,
-        metavar="METHOD",
-        help=f"leave a method out (repeatable): {', '.join(METHODS)}",
+        choices=SKIP_NAMES,
+        metavar="NAME",
+        help=f"leave a method or a study row out (repeatable): {', '.join(SKIP_NAMES)}",
     )
     p.add_argument(
         "--quick",

@@ -1,6 +1,5 @@
-"""The benchmark behind ``dipc bench``: the same closed loop timed five ways, plus each controller's
-cost per evaluation.  The command parses its options, calls :func:`run_bench` and prints the
-:class:`BenchReport`; every loop and every timing lives here.
+"""The timed closed loops of ``dipc bench``: the same closed loop timed five ways, the long run,
+and each controller's cost per evaluation (the sweep and tuning rows: :mod:`dipc.bench.studies`).
 
 The closed loop: nominal plant (Table 1), DB-SMC with its defaults, the paper's initial state
 (:data:`dipc.tables.PAPER_X0`), 10 s, control at 1 kHz (``dt = 1 ms``, one RK4 step per period).
@@ -52,190 +51,31 @@ from __future__ import annotations
 import statistics
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
-from .tables import STATE_INDEX, paper_x0
+from ..tables import STATE_INDEX, paper_x0
+from .model import (
+    DT,
+    LANES_ONE,
+    LONG_RUN_PIECES,
+    LONG_RUN_T,
+    REALISTIC_FRICTION,
+    REALISTIC_ROW,
+    BenchReport,
+    BenchSettings,
+    LawCost,
+    Log,
+    LongRun,
+    Timing,
+    median_time,
+    steps_of,
+)
 
-__all__ = [
-    "METHODS",
-    "DT",
-    "BenchSettings",
-    "Timing",
-    "LawCost",
-    "BenchReport",
-    "run_bench",
-    "median_time",
-    "steps_of",
-    "realistic",
-    "REALISTIC_FRICTION",
-    "REALISTIC_ROW",
-    "LONG_RUN_T",
-    "LONG_RUN_PIECES",
-    "LongRun",
-    "time_long_run",
-]
+__all__ = ["Loop", "TIMERS", "law_costs", "realistic", "time_long_run"]
 
-METHODS: tuple[str, ...] = ("python-control", "solve_ivp", "numpy", "compiled", "compiled-realistic", "compiled-batch")
-#: The friction of the realistic row's plant (fields of DIPCParams).
-REALISTIC_FRICTION = {"b0": 0.5, "b1": 0.002, "b2": 0.002, "cf0": 0.3, "cf1": 0.001, "cf2": 0.001}
-REALISTIC_ROW = "compiled-realistic"
-#: The control period of the benchmark [s] (1 kHz).
-DT = 1e-3
 #: Columns of the angles, whose largest deviation from the ZOH reference each row reports.
 _ANGLES = [STATE_INDEX["phi1"], STATE_INDEX["phi2"]]
-LANES_ONE = "compiled-batch, lanes=1"
-#: Memory per run of a summaries-only batch (final state, metrics, inputs) [bytes], an upper bound.
-_BATCH_BYTES_PER_RUN = 1024
-
-Log = Callable[[str], None]
-
-
-def steps_of(t_final: float, dt: float = DT) -> int:
-    """Control periods in ``t_final``; a ValueError naming ``t_final`` unless it is a whole number of
-    ``dt`` and the trajectory fits :func:`dipc.config.check_run_size`."""
-    from .config import check_run_size
-
-    return int(check_run_size(t_final, dt, labels={"t_final": "t_final", "dt": "dt"}, given={"t_final"}).periods)
-
-
-@dataclass(frozen=True)
-class BenchSettings:
-    """Sizes of one benchmark (:meth:`quick` for a smoke test whose numbers mean nothing)."""
-
-    t_final: float = 10.0
-    n_batch: int = 10_000
-    repeats: int = 5
-    slow_repeats: int = 3
-    law_calls: int = 1_000_000
-    skip: frozenset[str] = frozenset()
-    quick: bool = False
-
-    @classmethod
-    def make_quick(cls, skip=frozenset()) -> BenchSettings:
-        return cls(
-            t_final=0.2, n_batch=64, repeats=2, slow_repeats=1, law_calls=10_000, skip=frozenset(skip), quick=True
-        )
-
-    def check(self) -> None:
-        """ValueError naming the setting unless the sizes are usable (before any work)."""
-        from .config import MAX_RUN_BYTES
-
-        steps_of(self.t_final)
-        if self.n_batch * _BATCH_BYTES_PER_RUN > MAX_RUN_BYTES:
-            raise ValueError(
-                f"n_batch: {self.n_batch} runs would hold {self.n_batch * _BATCH_BYTES_PER_RUN / 2**30:.3g} GiB of "
-                f"summaries; the limit is {MAX_RUN_BYTES / 2**30:g} GiB (at most {MAX_RUN_BYTES // _BATCH_BYTES_PER_RUN} runs)"
-            )
-        unknown = sorted(set(self.skip) - set(METHODS))
-        if unknown:
-            raise ValueError(f"skip: unknown method(s) {', '.join(unknown)}; choose from {', '.join(METHODS)}")
-
-    @property
-    def n_steps(self) -> int:
-        return steps_of(self.t_final)
-
-    @property
-    def compiled_repeats(self) -> int:
-        """Single compiled runs take a few ms: 5 x max(5, repeats) of them for a stable median."""
-        return max(self.repeats, 5) * 5
-
-
-@dataclass(frozen=True)
-class Timing:
-    """One timed method: median seconds per trajectory, and its largest angle deviation [rad] from
-    the compiled ZOH reference (for a batch: of the final states)."""
-
-    method: str
-    seconds: float
-    repeats: int
-    deviation: float
-    note: str = ""
-
-    def ns_per_step(self, n: int) -> float:
-        return self.seconds / n * 1e9
-
-    def traj_steps_per_s(self, n: int) -> float:
-        return n / self.seconds
-
-    def json_row(self, n: int) -> dict[str, Any]:
-        return {
-            "method": self.method,
-            "median_s_per_trajectory": self.seconds,
-            "ns_per_step": self.ns_per_step(n),
-            "traj_steps_per_s": self.traj_steps_per_s(n),
-        }
-
-
-@dataclass(frozen=True)
-class LawCost:
-    """A controller's cost per evaluation [s]: compiled (one timed loop) and as a Python call."""
-
-    controller: str
-    compiled_s: float
-    python_s: float
-
-
-@dataclass
-class BenchReport:
-    """What :func:`run_bench` measured: the :data:`METHODS` rows (in ``--json``), extra rows
-    (printed only), the methods skipped and why, and the controllers' costs."""
-
-    settings: BenchSettings
-    n_steps: int
-    rows: list[Timing] = field(default_factory=list)
-    extra: list[Timing] = field(default_factory=list)
-    skipped: dict[str, str] = field(default_factory=dict)
-    laws: list[LawCost] = field(default_factory=list)
-    lanes: int = 0
-    realistic_ratio: float | None = None
-    numba_version: str = ""
-    threads: int = 0
-    long_run: LongRun | None = None
-
-    def row(self, method: str) -> Timing | None:
-        return next((r for r in self.rows + self.extra if r.method == method), None)
-
-    def json_rows(self) -> list[dict[str, Any]]:
-        return [r.json_row(self.n_steps) for r in self.rows]
-
-    def speedups(self, fast: str) -> list[tuple[str, float]]:
-        """``(method, time of method / time of fast)`` for every other row of :data:`METHODS` (but the
-        realistic row: :attr:`realistic_ratio`)."""
-        f = self.row(fast)
-        others = [r for r in self.rows if r.method not in (fast, REALISTIC_ROW)]  # that one has its own ratio
-        return [] if f is None else [(r.method, r.seconds / f.seconds) for r in others]
-
-    def lanes_speedup(self) -> float | None:
-        a, b = self.row("compiled-batch"), self.row(LANES_ONE)
-        return None if a is None or b is None else b.seconds / a.seconds
-
-
-#: Horizon of the long decaying run [s] and the number of pieces it is compared with.
-LONG_RUN_T = 1e4
-LONG_RUN_PIECES = 10
-
-
-@dataclass(frozen=True)
-class LongRun:
-    """One compiled run of ``t_final`` against ``pieces`` runs of ``t_final / pieces`` [s each]."""
-
-    t_final: float
-    pieces: int
-    long_s: float
-    pieces_s: float
-
-    @property
-    def ratio(self) -> float:
-        """Time of the long run / time of the pieces (1: no slow-down as the state decays)."""
-        return self.long_s / self.pieces_s
-
-    @property
-    def ns_per_step(self) -> tuple[float, float]:
-        n = steps_of(self.t_final)
-        return self.long_s / n * 1e9, self.pieces_s / n * 1e9
 
 
 def time_long_run(t_final: float = LONG_RUN_T, pieces: int = LONG_RUN_PIECES, log: Log | None = None) -> LongRun:
@@ -257,19 +97,7 @@ def time_long_run(t_final: float = LONG_RUN_T, pieces: int = LONG_RUN_PIECES, lo
     return LongRun(float(t_final), int(pieces), long_s, pieces_s)
 
 
-def median_time(fn: Callable[[], Any], repeats: int, label: str = "", log: Log | None = None) -> float:
-    """Median wall time of ``repeats`` calls of ``fn`` [s]."""
-    times = []
-    for i in range(repeats):
-        if log is not None:
-            log(f"{label}: run {i + 1}/{repeats}")
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
-
-
-class _Loop:
+class Loop:
     """The benchmark's closed loop: the plant, the controller, the grid and the compiled reference."""
 
     def __init__(self, n: int):
@@ -285,7 +113,7 @@ class _Loop:
         self.xs_ref = self.simulate_compiled()
 
     def simulate_compiled(self) -> np.ndarray:
-        from . import engine
+        from .. import engine
 
         return engine.simulate_one(self.ctrl, self.x0, self.plant, self.n, DT, 1, self.zeros, None, None)[0]
 
@@ -297,7 +125,7 @@ class _Loop:
         return float(np.max(np.abs(x_final - self.xs_ref[-1])[:, _ANGLES]))
 
     def derivative(self, x, u) -> np.ndarray:
-        from . import kernels
+        from .. import kernels
 
         return np.array(kernels.derivative(x, u, self.P))
 
@@ -316,7 +144,7 @@ class _Loop:
         return xs
 
 
-def _time_python_control(loop: _Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
+def _time_python_control(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
     try:
         import control
     except ImportError:
@@ -355,7 +183,7 @@ def _time_python_control(loop: _Loop, s: BenchSettings, rep: BenchReport, log: L
     )
 
 
-def _time_solve_ivp(loop: _Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
+def _time_solve_ivp(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
     from scipy.integrate import solve_ivp
 
     out: dict[str, np.ndarray] = {}
@@ -381,8 +209,8 @@ def _time_solve_ivp(loop: _Loop, s: BenchSettings, rep: BenchReport, log: Log) -
     )
 
 
-def _time_numpy(loop: _Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
-    from .simulate import simulate
+def _time_numpy(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
+    from ..simulate import simulate
 
     out = {}
 
@@ -393,7 +221,7 @@ def _time_numpy(loop: _Loop, s: BenchSettings, rep: BenchReport, log: Log) -> No
     rep.rows.append(Timing("numpy", t, s.slow_repeats, loop.deviation(out["r"].x)))
 
 
-def _time_compiled(loop: _Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
+def _time_compiled(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
     t = median_time(loop.simulate_compiled, s.compiled_repeats)
     log(f"compiled: {s.compiled_repeats} runs")
     rep.rows.append(Timing("compiled", t, s.compiled_repeats, 0.0))
@@ -401,17 +229,17 @@ def _time_compiled(loop: _Loop, s: BenchSettings, rep: BenchReport, log: Log) ->
 
 def realistic():
     """The realism of the ``compiled-realistic`` row."""
-    from .realism import Realism
+    from ..realism import Realism
 
     return Realism(
         tau_u=0.005, delay=0.002, noise_std=(1e-4, 0.0, 1e-4, 0.0, 1e-4, 0.0), velocity="diff", velocity_cutoff=100.0
     )
 
 
-def _time_realistic(loop: _Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
+def _time_realistic(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
     """Every effect on (friction, lag, delay, noise, differenced velocities), alternating with the
     ideal compiled run (10 pairs of ``compiled_repeats / 5`` runs each)."""
-    from . import engine
+    from .. import engine
 
     plant = loop.plant.replace(**REALISTIC_FRICTION)
     real = realistic()
@@ -432,9 +260,9 @@ def _time_realistic(loop: _Loop, s: BenchSettings, rep: BenchReport, log: Log) -
     rep.realistic_ratio = tr / ti
 
 
-def _time_batch(loop: _Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
+def _time_batch(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
     """The lock-step lanes (the default) and one run at a time, alternating, on the same runs."""
-    from .batch import simulate_batch
+    from ..batch import simulate_batch
 
     out = {}
     args = {"t_final": loop.n * DT, "dt": DT, "n_runs": s.n_batch}
@@ -469,7 +297,7 @@ def _time_batch(loop: _Loop, s: BenchSettings, rep: BenchReport, log: Log) -> No
     )
 
 
-_TIMERS = {
+TIMERS = {
     "python-control": _time_python_control,
     "solve_ivp": _time_solve_ivp,
     "numpy": _time_numpy,
@@ -479,11 +307,11 @@ _TIMERS = {
 }
 
 
-def law_costs(loop: _Loop, calls: int) -> list[LawCost]:
+def law_costs(loop: Loop, calls: int) -> list[LawCost]:
     """Each controller's cost per evaluation, on states along the DB-SMC trajectory."""
     import dipc
 
-    from . import engine
+    from .. import engine
 
     states = np.ascontiguousarray(loop.xs_ref[:: max(1, loop.n // 1000)])
     out = []
@@ -495,49 +323,3 @@ def law_costs(loop: _Loop, calls: int) -> list[LawCost]:
             c(0.0, states[i])
         out.append(LawCost(name, compiled, (time.perf_counter() - t0) / m))
     return out
-
-
-def _time_roa(s: BenchSettings, rep: BenchReport, log: Log) -> None:
-    """``dipc roa``'s default grid (101 x 101 of phi1, phi2 in [-0.5, 0.5] rad) at the bench horizon,
-    one controller at a time, through the sweep runner: target <= 5 s per controller on 2 cores."""
-    import dipc
-
-    from .sweeps import roa_grid
-
-    shape = (11, 11) if s.quick else (101, 101)
-    for name, c in (("dbsmc", dipc.DBSMC()), ("lqr", dipc.LQR()), ("smc", dipc.SMC())):
-        log(f"roa {shape[0]}x{shape[1]} ({name})")
-        t0 = time.perf_counter()
-        roa_grid({name: c}, shape=shape, t_final=s.t_final)
-        wall = time.perf_counter() - t0
-        note = f"{wall:.2f} s for the grid; target <= 5 s on 2 cores; not in --json"
-        rep.extra.append(Timing(f"roa {shape[0]}x{shape[1]} ({name})", wall / (shape[0] * shape[1]), 1, 0.0, note))
-
-
-def run_bench(settings: BenchSettings, log: Log | None = None) -> BenchReport:
-    """Time every method of :data:`METHODS` not in ``settings.skip``, then the controllers' costs.
-
-    ``log(message)`` receives progress messages.  Raises ValueError (naming the setting) on bad
-    settings, before any work.
-    """
-    log = log or (lambda _msg: None)
-    settings.check()
-    n = settings.n_steps
-    log("importing and compiling (from the cache when it exists)")
-    import numba
-
-    from . import engine
-    from .batch import simulate_batch
-
-    loop = _Loop(n)
-    simulate_batch(loop.ctrl, loop.x0, t_final=n * DT, dt=DT, n_runs=2)  # warm-up of the batch path
-    rep = BenchReport(settings, n, lanes=engine.LANES, numba_version=numba.__version__, threads=numba.get_num_threads())
-    for method in METHODS:
-        if method not in settings.skip:
-            _TIMERS[method](loop, settings, rep, log)
-    if "compiled" not in settings.skip:
-        rep.long_run = time_long_run(200.0 if settings.quick else LONG_RUN_T, LONG_RUN_PIECES, log)
-    log("controller cost per evaluation")
-    rep.laws = law_costs(loop, settings.law_calls)
-    _time_roa(settings, rep, log)
-    return rep

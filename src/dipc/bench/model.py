@@ -1,0 +1,228 @@
+"""The data of ``dipc bench``: its settings, the rows it measures and the report that holds them
+(the timings themselves: :mod:`dipc.bench.loops`, :mod:`dipc.bench.studies`)."""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+__all__ = [
+    "METHODS",
+    "STUDIES",
+    "SKIP_NAMES",
+    "REALISTIC_FRICTION",
+    "REALISTIC_ROW",
+    "DT",
+    "LANES_ONE",
+    "Log",
+    "steps_of",
+    "BenchSettings",
+    "Timing",
+    "LawCost",
+    "BenchReport",
+    "LONG_RUN_T",
+    "LONG_RUN_PIECES",
+    "LongRun",
+    "TuneTiming",
+    "median_time",
+]
+
+METHODS: tuple[str, ...] = ("python-control", "solve_ivp", "numpy", "compiled", "compiled-realistic", "compiled-batch")
+#: The friction of the realistic row's plant (fields of DIPCParams).
+REALISTIC_FRICTION = {"b0": 0.5, "b1": 0.002, "b2": 0.002, "cf0": 0.3, "cf1": 0.001, "cf2": 0.001}
+REALISTIC_ROW = "compiled-realistic"
+#: The control period of the benchmark [s] (1 kHz).
+DT = 1e-3
+LANES_ONE = "compiled-batch, lanes=1"
+#: Memory per run of a summaries-only batch (final state, metrics, inputs) [bytes], an upper bound.
+_BATCH_BYTES_PER_RUN = 1024
+
+#: The study rows (timed after the methods, printed only; not in ``--json``), also names for ``skip``.
+STUDIES: tuple[str, ...] = ("roa", "tune")
+#: What ``skip`` / ``dipc bench --skip`` may name.
+SKIP_NAMES: tuple[str, ...] = (*METHODS, *STUDIES)
+
+Log = Callable[[str], None]
+
+
+def steps_of(t_final: float, dt: float = DT) -> int:
+    """Control periods in ``t_final``; a ValueError naming ``t_final`` unless it is a whole number of
+    ``dt`` and the trajectory fits :func:`dipc.config.check_run_size`."""
+    from ..config import check_run_size
+
+    return int(check_run_size(t_final, dt, labels={"t_final": "t_final", "dt": "dt"}, given={"t_final"}).periods)
+
+
+@dataclass(frozen=True)
+class BenchSettings:
+    """Sizes of one benchmark (:meth:`quick` for a smoke test whose numbers mean nothing)."""
+
+    t_final: float = 10.0
+    n_batch: int = 10_000
+    repeats: int = 5
+    slow_repeats: int = 3
+    law_calls: int = 1_000_000
+    skip: frozenset[str] = frozenset()
+    quick: bool = False
+
+    @classmethod
+    def make_quick(cls, skip=frozenset()) -> BenchSettings:
+        return cls(
+            t_final=0.2, n_batch=64, repeats=2, slow_repeats=1, law_calls=10_000, skip=frozenset(skip), quick=True
+        )
+
+    def check(self) -> None:
+        """ValueError naming the setting unless the sizes are usable (before any work)."""
+        from ..config import MAX_RUN_BYTES
+
+        steps_of(self.t_final)
+        if self.n_batch * _BATCH_BYTES_PER_RUN > MAX_RUN_BYTES:
+            raise ValueError(
+                f"n_batch: {self.n_batch} runs would hold {self.n_batch * _BATCH_BYTES_PER_RUN / 2**30:.3g} GiB of "
+                f"summaries; the limit is {MAX_RUN_BYTES / 2**30:g} GiB (at most {MAX_RUN_BYTES // _BATCH_BYTES_PER_RUN} runs)"
+            )
+        unknown = sorted(set(self.skip) - set(SKIP_NAMES))
+        if unknown:
+            raise ValueError(f"skip: unknown method(s) {', '.join(unknown)}; choose from {', '.join(SKIP_NAMES)}")
+
+    @property
+    def n_steps(self) -> int:
+        return steps_of(self.t_final)
+
+    @property
+    def compiled_repeats(self) -> int:
+        """Single compiled runs take a few ms: 5 x max(5, repeats) of them for a stable median."""
+        return max(self.repeats, 5) * 5
+
+
+@dataclass(frozen=True)
+class Timing:
+    """One timed method: median seconds per trajectory, and its largest angle deviation [rad] from
+    the compiled ZOH reference (for a batch: of the final states)."""
+
+    method: str
+    seconds: float
+    repeats: int
+    deviation: float
+    note: str = ""
+
+    def ns_per_step(self, n: int) -> float:
+        return self.seconds / n * 1e9
+
+    def traj_steps_per_s(self, n: int) -> float:
+        return n / self.seconds
+
+    def json_row(self, n: int) -> dict[str, Any]:
+        return {
+            "method": self.method,
+            "median_s_per_trajectory": self.seconds,
+            "ns_per_step": self.ns_per_step(n),
+            "traj_steps_per_s": self.traj_steps_per_s(n),
+        }
+
+
+@dataclass(frozen=True)
+class LawCost:
+    """A controller's cost per evaluation [s]: compiled (one timed loop) and as a Python call."""
+
+    controller: str
+    compiled_s: float
+    python_s: float
+
+
+@dataclass
+class BenchReport:
+    """What :func:`run_bench` measured: the :data:`METHODS` rows (in ``--json``), extra rows
+    (printed only), the methods skipped and why, and the controllers' costs."""
+
+    settings: BenchSettings
+    n_steps: int
+    rows: list[Timing] = field(default_factory=list)
+    extra: list[Timing] = field(default_factory=list)
+    skipped: dict[str, str] = field(default_factory=dict)
+    laws: list[LawCost] = field(default_factory=list)
+    lanes: int = 0
+    realistic_ratio: float | None = None
+    numba_version: str = ""
+    threads: int = 0
+    long_run: LongRun | None = None
+    tune: TuneTiming | None = None
+
+    def row(self, method: str) -> Timing | None:
+        return next((r for r in self.rows + self.extra if r.method == method), None)
+
+    def json_rows(self) -> list[dict[str, Any]]:
+        return [r.json_row(self.n_steps) for r in self.rows]
+
+    def speedups(self, fast: str) -> list[tuple[str, float]]:
+        """``(method, time of method / time of fast)`` for every other row of :data:`METHODS` (but the
+        realistic row: :attr:`realistic_ratio`)."""
+        f = self.row(fast)
+        others = [r for r in self.rows if r.method not in (fast, REALISTIC_ROW)]  # that one has its own ratio
+        return [] if f is None else [(r.method, r.seconds / f.seconds) for r in others]
+
+    def lanes_speedup(self) -> float | None:
+        a, b = self.row("compiled-batch"), self.row(LANES_ONE)
+        return None if a is None or b is None else b.seconds / a.seconds
+
+
+#: Horizon of the long decaying run [s] and the number of pieces it is compared with.
+LONG_RUN_T = 1e4
+LONG_RUN_PIECES = 10
+
+
+@dataclass(frozen=True)
+class LongRun:
+    """One compiled run of ``t_final`` against ``pieces`` runs of ``t_final / pieces`` [s each]."""
+
+    t_final: float
+    pieces: int
+    long_s: float
+    pieces_s: float
+
+    @property
+    def ratio(self) -> float:
+        """Time of the long run / time of the pieces (1: no slow-down as the state decays)."""
+        return self.long_s / self.pieces_s
+
+    @property
+    def ns_per_step(self) -> tuple[float, float]:
+        n = steps_of(self.t_final)
+        return self.long_s / n * 1e9, self.pieces_s / n * 1e9
+
+
+def median_time(fn: Callable[[], Any], repeats: int, label: str = "", log: Log | None = None) -> float:
+    """Median wall time of ``repeats`` calls of ``fn`` [s]."""
+    times = []
+    for i in range(repeats):
+        if log is not None:
+            log(f"{label}: run {i + 1}/{repeats}")
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+@dataclass(frozen=True)
+class TuneTiming:
+    """A few CMA-ES generations of a tuning problem: ``evaluations`` (candidates, the start included)
+    in ``generations`` generations over ``scenarios`` scenarios of ``t_final`` s took ``wall`` s."""
+
+    controller: str
+    cost: str
+    scenarios: int
+    t_final: float
+    evaluations: int
+    generations: int
+    wall: float
+
+    @property
+    def per_evaluation(self) -> float:
+        return self.wall / self.evaluations
+
+    def projected(self, evaluations: int) -> float:
+        """The time of ``evaluations`` at this rate [s]."""
+        return self.per_evaluation * evaluations
