@@ -83,3 +83,10 @@ def test_bad_scheduler_address(tmp_path, monkeypatch, capsys, address, needle):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and needle in err and "Traceback" not in err
     assert not out.exists()
+
+
+def test_chunk_size_needs_a_dask_scheduler(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["tune", *FAST, "--budget", "5", "--out", str(out), "--chunk-size", "7"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--chunk-size" in err and not out.exists()

@@ -200,6 +200,8 @@ def run(args: argparse.Namespace) -> int:
         settings = optimiser_settings(args.seed, args.popsize, args.sigma0)
     except ValueError as exc:
         raise CLIError(str(exc)) from None
+    if args.chunk_size is not None and args.scheduler == "local":
+        raise CLIError("--chunk-size: only with --scheduler tcp://HOST:PORT (locally a population is one batch call)")
     client, close = _connect(args.scheduler)
     t0 = time.perf_counter()
     try:
