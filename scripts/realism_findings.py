@@ -74,7 +74,7 @@ SWEEPS = {
 CONTROLLERS = {"dbsmc": dipc.DBSMC(), "lqr": dipc.LQR()}
 
 
-def _settled(m: dict[str, float], ok: bool) -> bool:
+def settled(m: dict[str, float], ok: bool) -> bool:
     """Balanced: the run ends ok and both angles settle into their band (the cart is reported apart:
     the paper's DB-SMC brings it back slowly, c0 = 0.2, and is not inside 0.01 m at 10 s even ideally)."""
     return ok and all(np.isfinite(m[f"settling_{s}"]) for s in ("phi1", "phi2"))
@@ -102,7 +102,7 @@ def run_sweeps() -> list[dict]:
                         "controller": cname,
                         "status": str(res.status_names[i]),
                         "t_fail": "" if ok else f"{res.t_fail[i]:.3f}",
-                        "settled": _settled(m, ok),
+                        "settled": settled(m, ok),
                         "settling_s": max(m["settling_phi1"], m["settling_phi2"]),
                         "x0_final": float(res.x_final[i, 0]),
                         "iae_phi1": m["iae_phi1"],
@@ -131,13 +131,16 @@ LINEAR_FRICTION = {
 }
 
 
-def critical_friction(ctrl, names, hi=100.0):
+def critical_friction(ctrl, names, hi=100.0, modelled=False):
     """Smallest value of the friction ``names`` (set together) at which the sampled loop about the
-    upright loses stability (bisection on the spectral radius), and the crossing mode's frequency."""
+    upright loses stability (bisection on the spectral radius), and the crossing mode's frequency.
+    ``modelled``: the controller is designed on the plant, friction included (``model=plant``);
+    otherwise it keeps its own (friction-free) model and the friction is unmodelled."""
     from dipc.analysis.sampled import sampled_loop
 
     def loop(v):
-        return sampled_loop(ctrl, dipc.DIPCParams(**dict.fromkeys(names, v)), dt=DT)
+        plant = dipc.DIPCParams(**dict.fromkeys(names, v))
+        return sampled_loop(ctrl.replace(model=plant) if modelled else ctrl, plant, dt=DT)
 
     if loop(hi).stable:
         return None, None

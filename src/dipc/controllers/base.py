@@ -62,9 +62,6 @@ class ControllerBase:
     name: ClassVar[str] = "none"
     kind: ClassVar[int] = kernels.KIND_NONE
     description: ClassVar[str] = "no control: u = 0"
-    #: Whether the law's kernel uses a design model with friction (the model-based laws' f(x) is
-    #: the rigid body's, so they refuse one rather than silently ignore it).
-    model_friction: ClassVar[bool] = True
     specs: ClassVar[tuple[ParamSpec, ...]] = ()
 
     model: DIPCParams = field(default_factory=DIPCParams)
@@ -73,11 +70,6 @@ class ControllerBase:
     def __post_init__(self) -> None:
         if not isinstance(self.model, DIPCParams):
             raise ValueError(f"{self.name}: model must be a DIPCParams, got {type(self.model).__name__}")
-        if self.model.has_friction and not self.model_friction:
-            raise ValueError(
-                f"{self.name}: its law's model f(x) has no friction; design it on a friction-free model "
-                "(the plant keeps its friction)"
-            )
         self._validate()
         packed = np.ascontiguousarray(self._pack(), dtype=np.float64)
         packed.setflags(write=False)
@@ -89,6 +81,13 @@ class ControllerBase:
 
     def _pack(self) -> np.ndarray:
         return np.zeros(1)
+
+    def _model_friction(self) -> np.ndarray:
+        """The design model's friction as packed for the laws (:data:`dipc.kernels.FRIC_LEN` entries):
+        a flag, 1.0 when the model has friction (the law's drift then includes it) and 0.0 when not,
+        then the six coefficients of :meth:`dipc.DIPCParams.friction`."""
+        flag = 1.0 if self.model.has_friction else 0.0
+        return np.array([flag, *self.model.friction()], dtype=np.float64)
 
     # -- interface --
     def packed(self) -> np.ndarray:

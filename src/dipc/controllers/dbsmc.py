@@ -21,7 +21,8 @@ The law (eq. 25)::
     u = (1/g2) (-f2 - e2 - c2 e2_dot + yd2_ddot - c3 s_d2 - C sw(s_d2))
 
 with ``sw(s) = sat(s / Delta)`` for ``Delta > 0`` and ``sw(s) = sign(s)`` (eq. 25 as printed)
-for ``Delta = 0``.  ``f2, g2`` come from the controller's *own* model.  Where
+for ``Delta = 0``.  ``f2, g2`` come from the controller's *own* model, its friction included
+when it has one (``f2`` then holds the friction's generalized forces; ``g2`` does not change).  Where
 ``|g2(x)| < g2_min`` the divisor is replaced by ``g2_min`` with the sign of ``g2`` (everywhere
 else the law is eq. 25 unchanged).  See ``docs/controllers.md`` for both decisions.
 """
@@ -47,7 +48,6 @@ class DBSMC(ControllerBase):
     name: ClassVar[str] = "dbsmc"
     kind: ClassVar[int] = kernels.KIND_DBSMC
     description: ClassVar[str] = "Decoupled backstepping sliding-mode control, paper eq. (10)-(25)"
-    model_friction: ClassVar[bool] = False
     specs: ClassVar[tuple[ParamSpec, ...]] = (
         ParamSpec("yd0", "m", "cart set point y_d0 (eq. 10)"),
         ParamSpec("yd1", "rad", "reference of phi1, y_d1 (eq. 10)"),
@@ -111,7 +111,9 @@ class DBSMC(ControllerBase):
             self.g2_min,
         ]
         recip = [1.0 / self.Dz1, 1.0 / self.Dz2, 1.0 / self.Delta if self.Delta > 0 else 0.0]
-        out = np.concatenate([np.array(head, dtype=np.float64), self.model.as_array(), np.array(recip)])
+        out = np.concatenate(
+            [np.array(head, dtype=np.float64), self.model.as_array(), np.array(recip), self._model_friction()]
+        )
         if out.size != kernels.DB_LEN:  # pragma: no cover - layout guard
             raise RuntimeError("DB-SMC packed layout out of date")
         return out

@@ -6,7 +6,8 @@ Design (``docs/controllers.md``):
   ``S = e_n^T [B, AB, ..., A^5 B]^{-1} p(A)``, where ``p`` is the monic polynomial of the five
   desired sliding poles (``poles``) and ``(A, B)`` the model's upright linearization.  Then
   ``S B = 1`` and the motion on ``s = 0`` of the linearized plant has exactly those poles;
-* equivalent control from the *nonlinear* model, ``s_dot = S F(x) + (S G(x)) u``;
+* equivalent control from the *nonlinear* model, ``s_dot = S F(x) + (S G(x)) u`` (the model's
+  friction, when it has one, is in ``F`` and, through the linearization, in ``A`` and so in ``S``);
 * reaching law ``s_dot = -lam s - eta sat(s / phi)`` (boundary layer ``phi``; ``phi = 0`` is
   the pure sign() law).
 """
@@ -54,7 +55,6 @@ class SMC(ControllerBase):
     name: ClassVar[str] = "smc"
     kind: ClassVar[int] = kernels.KIND_SMC
     description: ClassVar[str] = "classical SMC: Ackermann surface, nonlinear equivalent control, boundary layer"
-    model_friction: ClassVar[bool] = False
     specs: ClassVar[tuple[ParamSpec, ...]] = (
         ParamSpec("poles", "1/s", "five real sliding poles (negative), Ackermann design", vector=5),
         ParamSpec("lam", "1/s", "linear reaching gain"),
@@ -93,7 +93,10 @@ class SMC(ControllerBase):
     def _pack(self) -> np.ndarray:
         xref = np.array([self.yd0, 0, 0, 0, 0, 0], dtype=np.float64)
         head = np.array([self.lam, self.eta, self.phi, self.den_min])
-        return np.concatenate([self.S, xref, head, self.model.as_array()])
+        out = np.concatenate([self.S, xref, head, self.model.as_array(), self._model_friction()])
+        if out.size != kernels.SMC_LEN:  # pragma: no cover - layout guard
+            raise RuntimeError("SMC packed layout out of date")
+        return out
 
     def surface_gradient(self) -> np.ndarray:
         return np.array(self.S)

@@ -40,19 +40,19 @@ _WUA = 17  # applied force (saturated, plus disturbance)
 _WM = 18  # largest stage offset of the step (kernels.rk4_stages)
 _WLIVE = 19  # 1 while the run goes on, 0 once it has ended
 _WP = 20  # plant parameters (10)
-_WCP = 30  # packed controller (kernels.CP_MAX = 27)
-_WACC = 57  # metric accumulators of x0, phi1, phi2 (3 x 8, see acc_init)
-_WUM = 81  # u_peak, u_eff, u_tv, u_prev
-_WCODE = 85  # status code (as a float)
-_WKLAST = 86  # last sample (as a float)
-_WUMAX = 87  # saturation limit
-_WTRACK = 88  # track limit
-_WRUN = 89  # index of the lane's run (-1: the lane is idle)
-_WK = 90  # the lane's sample index k
-_WKIND = 91  # the lane's controller kind
-_WEND = 92  # 1 when the lane's run has just ended (failed, or reached its last sample)
-_WROWS = 93
-if kernels.CP_MAX != 27 or _WACC != _WCP + kernels.CP_MAX:  # _lane_packed reads 27 rows
+_WCP = 30  # packed controller (kernels.CP_MAX = 34)
+_WACC = 64  # metric accumulators of x0, phi1, phi2 (3 x 8, see acc_init)
+_WUM = 88  # u_peak, u_eff, u_tv, u_prev
+_WCODE = 92  # status code (as a float)
+_WKLAST = 93  # last sample (as a float)
+_WUMAX = 94  # saturation limit
+_WTRACK = 95  # track limit
+_WRUN = 96  # index of the lane's run (-1: the lane is idle)
+_WK = 97  # the lane's sample index k
+_WKIND = 98  # the lane's controller kind
+_WEND = 99  # 1 when the lane's run has just ended (failed, or reached its last sample)
+_WROWS = 100
+if kernels.CP_MAX != 34 or _WACC != _WCP + kernels.CP_MAX:  # _lane_packed reads 34 rows
     raise RuntimeError("dipc.engine: the lanes workspace layout does not match kernels.CP_MAX")
 
 
@@ -115,6 +115,13 @@ def _lane_packed(WS, j):
         WS[o + 24, j],
         WS[o + 25, j],
         WS[o + 26, j],
+        WS[o + 27, j],
+        WS[o + 28, j],
+        WS[o + 29, j],
+        WS[o + 30, j],
+        WS[o + 31, j],
+        WS[o + 32, j],
+        WS[o + 33, j],
     )
 
 

@@ -11,7 +11,8 @@ import math
 from numba.extending import register_jitable
 
 from ..params import P_RIGID
-from .physics import affine_terms_t, eliminate, numerators
+from .friction import friction_forces
+from .physics import eliminate, numerators, solve
 
 # Controller kinds understood by control_law (also used by dipc.engine).
 KIND_NONE = 0
@@ -68,6 +69,39 @@ def model_at(cp, o):
     return (cp[o], cp[o + 1], cp[o + 2], cp[o + 3], cp[o + 4], cp[o + 5], cp[o + 6], cp[o + 7], cp[o + 8], cp[o + 9])
 
 
+#: Entries of a design model's friction in a packed vector: a flag (1.0 when the model has friction,
+#: 0.0 when not), then the six coefficients ``(b0, b1, b2, cf0, cf1, cf2)`` of
+#: :meth:`dipc.DIPCParams.friction`.
+FRIC_LEN = 7
+
+
+@register_jitable
+def friction_at(cp, o):
+    """The design model's friction entries ``cp[o : o + 7]`` (flag, then 6 coefficients) as a tuple.
+
+    Read as a tuple in straight-line code, so that the compiled laws pass no array into the friction's
+    branch (numba would count references to it there, on every call)."""
+    return (cp[o], cp[o + 1], cp[o + 2], cp[o + 3], cp[o + 4], cp[o + 5], cp[o + 6])
+
+
+@register_jitable
+def design_rhs(x, el, fr):
+    """The right-hand side of the design model's ``D q_ddot = b (+ H u)`` at ``x``: ``b = -C qd - G``
+    of the elimination ``el`` (:func:`dipc.kernels.physics.eliminate`), plus the model's friction
+    forces (:func:`dipc.kernels.friction.friction_forces`, as :func:`~dipc.kernels.physics.derivative_t`
+    adds the plant's) when the flag ``fr[0]`` is set; ``fr`` is :func:`friction_at`'s tuple.
+    With the flag 0 nothing is added: ``b`` is exactly the friction-free model's."""
+    b1 = el[9]
+    b2 = el[10]
+    b3 = el[11]
+    if fr[0] != 0.0:
+        q0, q1, q2 = friction_forces(x[1], x[3], x[5], (fr[1], fr[2], fr[3], fr[4], fr[5], fr[6]))
+        b1 += q0
+        b2 += q1
+        b3 += q2
+    return b1, b2, b3
+
+
 # DB-SMC packed layout
 DB_YD0, DB_YD1, DB_YD2, DB_C0, DB_C1, DB_C2, DB_C3, DB_C, DB_DELTA = range(9)
 DB_DZ1, DB_DZ2, DB_ZU1, DB_ZU2, DB_G2MIN = range(9, 14)
@@ -77,7 +111,8 @@ DB_IDZ1, DB_IDZ2, DB_IDELTA = (
     DB_MODEL + P_RIGID + 1,
     DB_MODEL + P_RIGID + 2,
 )  # 1/Dz1, 1/Dz2, 1/Delta (0 when Delta = 0)
-DB_LEN = DB_IDELTA + 1
+DB_FRIC = DB_IDELTA + 1  # the model's friction: flag, then 6 coefficients (FRIC_LEN entries)
+DB_LEN = DB_FRIC + FRIC_LEN
 
 
 @register_jitable
@@ -111,11 +146,12 @@ def dbsmc_law_t(x, cp, s1, c1, s2, c2):
     """The DB-SMC control force of eq. (25) [N].
 
     ``cp`` layout: ``yd0, yd1, yd2, c0, c1, c2, c3, C, Delta, Dz1, Dz2, zu1, zu2, g2_min``, the
-    controller's own 10 model parameters, then ``1/Dz1, 1/Dz2, 1/Delta`` (built by
-    :meth:`dipc.DBSMC.packed`).  ``Delta > 0`` replaces ``sign(s_d2)`` by ``sat(s_d2 / Delta)``;
+    controller's own 10 model parameters, then ``1/Dz1, 1/Dz2, 1/Delta``, then the model's friction
+    (a flag and 6 coefficients, :func:`design_rhs`; built by :meth:`dipc.DBSMC.packed`).  ``Delta > 0`` replaces ``sign(s_d2)`` by ``sat(s_d2 / Delta)``;
     ``Delta == 0`` is eq. (25) as printed.
 
-    Evaluation: with ``f2 = n_f / det`` and ``g2 = n_g / det`` from the elimination of D (``det > 0``),
+    The drift ``f`` is the design model's, friction included when the model has it
+    (:func:`design_rhs`).  Evaluation: with ``f2 = n_f / det`` and ``g2 = n_g / det`` from the elimination of D (``det > 0``),
     ``u = (1/g2)(-f2 + w) = (w det - n_f) / n_g`` where ``w = -e2 - c2 e2_dot + yd2_ddot - c3 s_d2
     - C sw(s_d2)``: one division.  Where ``|g2| < g2_min`` the divisor ``g2`` is replaced by
     ``g2_min`` with the sign of ``g2`` (:func:`guarded_inverse`).
@@ -123,7 +159,8 @@ def dbsmc_law_t(x, cp, s1, c1, s2, c2):
     e0, e1, e2, s0, z1, sd1, z2, sd2 = dbsmc_signals(x, cp)
     Pm = model_at(cp, DB_MODEL)
     el = eliminate(x, Pm, s1, c1, s2, c2, s1 * c2 - c1 * s2, c1 * c2 + s1 * s2)
-    nf1, nf2 = numerators(el, el[9], el[10], el[11])
+    b1, b2, b3 = design_rhs(x, el, friction_at(cp, DB_FRIC))
+    nf1, nf2 = numerators(el, b1, b2, b3)
     ng1, ng2 = numerators(el, 1.0, 0.0, 0.0)
     det = el[12]
     if cp[DB_DELTA] > 0.0:
@@ -152,9 +189,10 @@ def lqr_law(x, cp):
     return u
 
 
-# classical SMC packed layout: S (6), x_ref (6), lam, eta, phi, den_min, model (10)
+# classical SMC packed layout: S (6), x_ref (6), lam, eta, phi, den_min, model (10), model friction (7)
 SMC_S, SMC_XREF, SMC_LAM, SMC_ETA, SMC_PHI, SMC_DENMIN, SMC_MODEL = 0, 6, 12, 13, 14, 15, 16
-SMC_LEN = SMC_MODEL + P_RIGID
+SMC_FRIC = SMC_MODEL + P_RIGID  # the model's friction: flag, then 6 coefficients (FRIC_LEN entries)
+SMC_LEN = SMC_FRIC + FRIC_LEN
 
 
 @register_jitable
@@ -169,10 +207,12 @@ def smc_law_t(x, cp, s1, c1, s2, c2):
 
     ``s_dot = S F(x) + (S G(x)) u``; the law makes ``s_dot = -lam s - eta sat(s / phi)``:
     ``u = -(S F + lam s + eta sat(s/phi)) / (S G)``, with ``1/(S G)`` guarded by ``den_min``.
+    ``F`` is the design model's drift, friction included when the model has it (:func:`design_rhs`).
     """
-    f0, f1, f2, g0, g1, g2 = affine_terms_t(
-        x, model_at(cp, SMC_MODEL), s1, c1, s2, c2, s1 * c2 - c1 * s2, c1 * c2 + s1 * s2
-    )
+    el = eliminate(x, model_at(cp, SMC_MODEL), s1, c1, s2, c2, s1 * c2 - c1 * s2, c1 * c2 + s1 * s2)
+    b1, b2, b3 = design_rhs(x, el, friction_at(cp, SMC_FRIC))
+    f0, f1, f2 = solve(el, b1, b2, b3)
+    g0, g1, g2 = solve(el, 1.0, 0.0, 0.0)
     s = 0.0
     for i in range(6):
         s += cp[SMC_S + i] * (x[i] - cp[SMC_XREF + i])
