@@ -138,7 +138,7 @@ def test_env_equals_simulate_with_realism_and_friction(realism):
         if terminated:
             break
     ref = dipc.simulate(
-        ctrl,
+        lambda t, y: ctrl(t, y),  # a plain policy of the observation, as the agent above
         paper_x0(),
         params=plant,
         t_final=1.5,

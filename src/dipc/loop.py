@@ -2,7 +2,10 @@
 readable Python, on the same kernels as the compiled engine (and never importing it).
 
 The non-ideal parts (:class:`dipc.Realism`: the sensor with its delay buffer, the actuator lag)
-call the same kernels, in the same order, as :func:`dipc.engine.single.run_one`.
+call the same kernels, in the same order, as :func:`dipc.engine.single.run_one`.  With a sensor
+effect, dipc's own controllers evaluate their law on the measurement with the sines and cosines the
+sensor gives (:func:`dipc.kernels.sense`), as the compiled engine does; any other callable gets
+``controller(t, y)``.
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ import math
 import numpy as np
 
 from . import kernels
+from .controllers.base import ControllerBase
 from .tables import Status
 
 __all__ = ["rk4_step", "simulate_numpy", "RealismLoop"]
@@ -34,7 +38,7 @@ class RealismLoop:
         self.act = self.rp[kernels.RL_ACT] != 0.0
         self.sens = self.rp[kernels.RL_SENSE] != 0.0
         self.nd = int(self.rp[kernels.RL_DELAY])
-        self.buf = np.empty((self.nd + 1, 6))
+        self.buf = np.empty((self.nd + 1, kernels.SLOT))
         self.mem = kernels.sense_init(x)
         self.dt = dt
         with np.errstate(over="ignore"):  # SplitMix64's uint64 arithmetic wraps by design
@@ -43,12 +47,21 @@ class RealismLoop:
 
     def observe(self, k, x):
         """What the controller sees at sample ``k``: the measurement of sample ``max(k - d, 0)``."""
+        return self.measure(k, x)[0]
+
+    def measure(self, k, x):
+        """``(y, trig)``: what the controller sees at sample ``k`` and the sines and cosines of its
+        angles (``None`` without a sensor effect: ``y`` is the true state)."""
         if not self.sens:
-            return x
+            return x, None
+        s1, c1, s2, c2 = math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4])
         with np.errstate(over="ignore"):
-            y, self.mem = kernels.sense(x, k, self.dt, self.rp, self.sseed, self.mem)
-        self.buf[k % (self.nd + 1)] = y
-        return self.buf[max(k - self.nd, 0) % (self.nd + 1)].copy()
+            n = kernels.sensor_noise(self.sseed, k, self.rp)
+        y, t, self.mem = kernels.sense(x, k, self.dt, self.rp, n, self.mem, s1, c1, s2, c2)
+        w, r = kernels.delay_slots(k, self.nd)
+        self.buf[w, :6] = y
+        self.buf[w, 6:] = t
+        return self.buf[r, :6].copy(), tuple(self.buf[r, 6:])
 
     def forces(self, ucmd, h):
         """The applied force at the stage times ``0, h/2, h`` of one RK4 step (and the state after)."""
@@ -58,6 +71,16 @@ class RealismLoop:
         u4 = kernels.actuator_at(u1, ucmd, h, rp[kernels.RL_TAU], rp[kernels.RL_DUMAX], rp[kernels.RL_EF])
         self.u_state = u4
         return u1, u2, u4
+
+
+def _command(controller, t, y, trig) -> float:
+    """The controller's command at ``t`` for what it sees, ``y`` (``trig``: the sensor's sines and
+    cosines of ``y``'s angles, used by dipc's own laws as the compiled engine uses them)."""
+    if controller is None:
+        return 0.0
+    if trig is not None and isinstance(controller, ControllerBase):
+        return float(kernels.control_law_t(controller.kind, controller.packed(), y, *trig))
+    return float(controller(t, y.copy()))
 
 
 def _code(x, track_limit) -> int:
@@ -101,10 +124,10 @@ def simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limit
         us[0] = ucs[0] = 0.0
         return out(0, code, 0)
     for k in range(n):
-        y = x if real is None else real.observe(k, x)
+        y, trig = (x, None) if real is None else real.measure(k, x)
         if ys is not None and k % every == 0:
             ys[k // every] = y
-        uc = 0.0 if controller is None else float(controller(k * dt, y.copy()))
+        uc = _command(controller, k * dt, y, trig)
         ucmd = kernels.saturate(uc, u_lim)
         dk = d[k] if has_d else 0.0
         if act:  # the force lags the command; the disturbance adds to the applied force
@@ -136,11 +159,11 @@ def simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limit
             us[r] = ua
             ucs[r] = uc
             return out(r, code, k + 1)
-    y = x if real is None else real.observe(n, x)
+    y, trig = (x, None) if real is None else real.measure(n, x)
     r = _row(n, every)
     if ys is not None:
         ys[r] = y
-    uc = 0.0 if controller is None else float(controller(n * dt, y.copy()))
+    uc = _command(controller, n * dt, y, trig)
     ua = real.u_state if act else kernels.saturate(uc, u_lim)
     xs[r] = x
     ucs[r] = uc

@@ -61,9 +61,7 @@ _WDIST = _WUCMD + 1  # the period's disturbance
 _WU2 = _WDIST + 1  # force at h/2
 _WU4 = _WU2 + 1  # force at h
 _WMEM = _WU4 + 1  # sensor memory (6)
-_WY = _WMEM + 6  # what the law sees (6)
-_WSY = _WY + 6  # sin/cos of its angles (4)
-_WRING = _WSY + 4  # the delay buffer, 6 rows per slot
+_WRING = _WMEM + 6  # the delay buffer, kernels.SLOT rows per slot (kernels.delay_slots)
 
 
 @jit(inline="always")
@@ -94,34 +92,28 @@ def _load_real(WS, SS, j, i, x0s, Fs, rps, seeds):
 def _sense_and_law(kind, WS, SS, W, dt, rps):
     """Each lane's command from what its sensor shows (as :func:`.single.run_one`)."""
     for j in range(W):
-        x = _lane_state(WS, _WX, j)
-        yd = x
-        sy = (WS[_WS, j], WS[_WS + 1, j], WS[_WS + 2, j], WS[_WS + 3, j])
+        yd = _lane_state(WS, _WX, j)
+        ty = (WS[_WS, j], WS[_WS + 1, j], WS[_WS + 2, j], WS[_WS + 3, j])
         if rps is not None:
             rp = WS[_WRP : _WRP + kernels.RL_LEN, j]
             if rp[kernels.RL_SENSE] != 0.0 and WS[_WLIVE, j] != 0.0:
                 k = np.int64(WS[_WK, j])
-                mem = (
-                    WS[_WMEM, j],
-                    WS[_WMEM + 1, j],
-                    WS[_WMEM + 2, j],
-                    WS[_WMEM + 3, j],
-                    WS[_WMEM + 4, j],
-                    WS[_WMEM + 5, j],
-                )
-                y, mem = kernels.sense(x, k, dt, rp, SS[j], mem)
-                nd = np.int64(rp[kernels.RL_DELAY])
-                o = _WRING + 6 * (k % (nd + 1))
+                m = _WMEM
+                mem = (WS[m, j], WS[m + 1, j], WS[m + 2, j], WS[m + 3, j], WS[m + 4, j], WS[m + 5, j])
+                n = kernels.sensor_noise(SS[j], k, rp)
+                y, t, mem = kernels.sense(yd, k, dt, rp, n, mem, ty[0], ty[1], ty[2], ty[3])
+                w, r = kernels.delay_slots(k, np.int64(rp[kernels.RL_DELAY]))
+                o = _WRING + kernels.SLOT * w
                 for i in range(6):
-                    WS[_WMEM + i, j] = mem[i]
+                    WS[m + i, j] = mem[i]
                     WS[o + i, j] = y[i]
-                o = _WRING + 6 * (max(k - nd, 0) % (nd + 1))
+                for i in range(4):
+                    WS[o + 6 + i, j] = t[i]
+                o = _WRING + kernels.SLOT * r
                 yd = (WS[o, j], WS[o + 1, j], WS[o + 2, j], WS[o + 3, j], WS[o + 4, j], WS[o + 5, j])
+                ty = (WS[o + 6, j], WS[o + 7, j], WS[o + 8, j], WS[o + 9, j])
         kk = kind if kind >= 0 else np.int64(WS[_WKIND, j])
-        if rps is not None and WS[_WRP + kernels.RL_SENSE, j] != 0.0:
-            WS[_WUC, j] = kernels.control_law(kk, _lane_packed(WS, j), yd)
-        else:
-            WS[_WUC, j] = kernels.control_law_t(kk, _lane_packed(WS, j), yd, sy[0], sy[1], sy[2], sy[3])
+        WS[_WUC, j] = kernels.control_law_t(kk, _lane_packed(WS, j), yd, ty[0], ty[1], ty[2], ty[3])
 
 
 @jit()
@@ -265,7 +257,7 @@ def lanes_queue_real(
     """:func:`dipc.engine.lanes.lanes_queue` with friction and realism (see the module docstring)."""
     W = min(W, hi - lo)
     h = dt / substeps
-    WS = np.zeros((_WRING + 6 * (dmax + 1), W))
+    WS = np.zeros((_WRING + kernels.SLOT * (dmax + 1), W))
     SS = np.zeros(W, dtype=np.uint64)
     has_d = ds.shape[1] > 0
     L = min(cps.shape[1], kernels.CP_MAX)

@@ -62,6 +62,25 @@ def failure_code(x, track_limit):
     return kernels.failure_code((x[0], x[1], x[2], x[3], x[4], x[5]), track_limit)
 
 
+@jit(inline="always")
+def _sense_delayed(x, k, dt, rp, sseed, nb, mem, buf, nd, s1, c1, s2, c2):
+    """Measure ``x_k`` into the delay ring ``buf`` and read what the controller sees: ``(y, sin/cos
+    of its angles, the sensor's memory)`` (:func:`dipc.kernels.sense`, :func:`~dipc.kernels.delay_slots`).
+    ``nb``: the noise block (:func:`dipc.kernels.noise_block`), refilled every ``NOISE_BLOCK`` samples."""
+    b = k % kernels.NOISE_BLOCK
+    if b == 0:
+        kernels.noise_block(sseed, k, rp, nb)
+    n = (nb[b, 0], nb[b, 1], nb[b, 2], nb[b, 3], nb[b, 4], nb[b, 5])
+    y, t, mem = kernels.sense(x, k, dt, rp, n, mem, s1, c1, s2, c2)
+    w, r = kernels.delay_slots(k, nd)
+    for i in range(6):
+        buf[w, i] = y[i]
+    for i in range(4):
+        buf[w, 6 + i] = t[i]
+    yd = (buf[r, 0], buf[r, 1], buf[r, 2], buf[r, 3], buf[r, 4], buf[r, 5])
+    return yd, (buf[r, 6], buf[r, 7], buf[r, 8], buf[r, 9]), mem
+
+
 @jit()
 def run_one(
     kind, cp, x0, P, F, rp, n, dt, substeps, d_row, dp, seed, u_max, track_limit, bands, dec, xs, us, ucs, ys, summ
@@ -110,7 +129,8 @@ def run_one(
         eh = rp[kernels.RL_EH]
         ef = rp[kernels.RL_EF]
         nd = np.int64(rp[kernels.RL_DELAY])
-        buf = np.empty((nd + 1, 6))
+        buf = np.empty((nd + 1, kernels.SLOT))
+        nb = np.empty((kernels.NOISE_BLOCK, 6))
         mem = kernels.sense_init(x)
         sseed = kernels.sensor_seed(seed)
 
@@ -148,13 +168,8 @@ def run_one(
             uc = kernels.control_law_t(kind, cp, x, s1, c1, s2, c2)
         else:
             if sens:  # the controller sees the measurement of sample max(k - d, 0)
-                y, mem = kernels.sense(x, k, dt, rp, sseed, mem)
-                slot = k % (nd + 1)
-                for i in range(6):
-                    buf[slot, i] = y[i]
-                r = max(k - nd, 0) % (nd + 1)
-                yd = (buf[r, 0], buf[r, 1], buf[r, 2], buf[r, 3], buf[r, 4], buf[r, 5])
-                uc = kernels.control_law(kind, cp, yd)
+                yd, td, mem = _sense_delayed(x, k, dt, rp, sseed, nb, mem, buf, nd, s1, c1, s2, c2)
+                uc = kernels.control_law_t(kind, cp, yd, td[0], td[1], td[2], td[3])
             else:
                 yd = x
                 uc = kernels.control_law_t(kind, cp, x, s1, c1, s2, c2)
@@ -182,19 +197,16 @@ def run_one(
         if not math.isfinite(ua):
             x = (np.nan, np.nan, np.nan, np.nan, np.nan, np.nan)
             continue  # recorded and measured as sample k+1, then fails (code 3)
-        if act:
-            for j in range(substeps):
+        # the substeps of the period: one RK4 step each (the first reuses the sin/cos of x_k)
+        for j in range(substeps):
+            if j > 0:
+                s1, c1, s2, c2 = math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4])
+            u1 = u2 = u4 = ua
+            if act:  # the lagging force at the stage times 0, h/2, h, plus the disturbance
                 u2 = kernels.actuator_at(u_state, ucmd, 0.5 * h, tau, dmax, eh)
                 u4 = kernels.actuator_at(u_state, ucmd, h, tau, dmax, ef)
-                if j == 0:
-                    x = kernels.rk4_step3_t(x, u_state + dist, u2 + dist, u4 + dist, P, F, h, s1, c1, s2, c2)
-                else:
-                    x = kernels.rk4_step3(x, u_state + dist, u2 + dist, u4 + dist, P, F, h)
-                u_state = u4
-        else:
-            x = kernels.rk4_step3_t(x, ua, ua, ua, P, F, h, s1, c1, s2, c2)
-            for _ in range(substeps - 1):
-                x = kernels.rk4_step3(x, ua, ua, ua, P, F, h)
+                u1, u2, u4, u_state = u_state + dist, u2 + dist, u4 + dist, u4
+            x = kernels.rk4_step3_t(x, u1, u2, u4, P, F, h, s1, c1, s2, c2)
         if kernels.flush_due(k):
             x = kernels.flush_tiny(x)
 
@@ -203,15 +215,13 @@ def run_one(
         if rp is None:
             uc = kernels.control_law(kind, cp, x)
         else:
-            yd = x
             if sens:
-                y, mem = kernels.sense(x, n, dt, rp, sseed, mem)
-                slot = n % (nd + 1)
-                for i in range(6):
-                    buf[slot, i] = y[i]
-                r = max(n - nd, 0) % (nd + 1)
-                yd = (buf[r, 0], buf[r, 1], buf[r, 2], buf[r, 3], buf[r, 4], buf[r, 5])
-            uc = kernels.control_law(kind, cp, yd)
+                s1, c1, s2, c2 = math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4])
+                yd, td, mem = _sense_delayed(x, n, dt, rp, sseed, nb, mem, buf, nd, s1, c1, s2, c2)
+                uc = kernels.control_law_t(kind, cp, yd, td[0], td[1], td[2], td[3])
+            else:
+                yd = x
+                uc = kernels.control_law(kind, cp, yd)
             if rec_y and n % dec == 0:
                 for i in range(6):
                     ys[n // dec, i] = yd[i]

@@ -110,7 +110,7 @@ from .laws import (
     smc_law_t,
     switching,
 )
-from .noise import normal, normal_pair, splitmix64
+from .noise import gauss, normal, normal_pair, splitmix64
 from .physics import (
     affine_terms,
     affine_terms_t,
@@ -132,6 +132,8 @@ from .physics import (
     trig,
 )
 from .sensor import (
+    MEASURED_OFFSET_MAX,
+    NOISE_BLOCK,
     RL_ACT,
     RL_ALPHA,
     RL_DELAY,
@@ -146,11 +148,16 @@ from .sensor import (
     RL_SENSE,
     RL_TAU,
     SENSOR_STREAM,
+    SLOT,
+    delay_slots,
+    measured_trig,
+    noise_block,
     quantize,
     sense,
     sense_init,
     sensor_noise,
     sensor_seed,
+    shift_sincos_small,
 )
 
 __all__ = [
@@ -176,6 +183,7 @@ __all__ = [
     "rk4_step3",
     "rk4_step3_t",
     "actuator_at",
+    "gauss",
     "normal",
     "normal_pair",
     "splitmix64",
@@ -193,6 +201,13 @@ __all__ = [
     "RL_SENSE",
     "RL_TAU",
     "SENSOR_STREAM",
+    "MEASURED_OFFSET_MAX",
+    "NOISE_BLOCK",
+    "SLOT",
+    "delay_slots",
+    "noise_block",
+    "shift_sincos_small",
+    "measured_trig",
     "quantize",
     "sense",
     "sense_init",

@@ -6,6 +6,14 @@
 the two normals ``sqrt(-2 ln u1) cos(2 pi u2)`` and ``sqrt(-2 ln u1) sin(2 pi u2)``.  A draw depends
 only on the seed and its index, never on threads or the order of runs.
 
+:func:`gauss` (the sensor noise) is a second, faster counter-based normal: the ziggurat method of
+Marsaglia and Tsang (2000, "The Ziggurat Method for Generating Random Variables", J. Stat. Softw.
+5(8)) with 256 layers, driven by ``r = r_j``: bits 0-7 pick the layer ``i``, bit 8 the sign and
+bits 11-63 the uniform ``u``; ``|z| = u X_i`` is accepted at once when ``|z| < X_{i+1}`` (99.3 %
+of draws: no libm call), otherwise by the wedge or tail test of the paper with further uniforms
+from SplitMix64 seeded with ``r`` itself (outputs 0, 1, 2, ...), so draw ``j`` still depends only
+on ``(seed, j)``.  The layer table comes from the paper's construction (:func:`ziggurat_tables`).
+
 Plain Python that numba compiles (``register_jitable``); called from Python the uint64 arithmetic
 wraps as it must, with numpy's overflow warning, so Python callers wrap it in
 ``numpy.errstate(over="ignore")``.
@@ -18,7 +26,7 @@ import math
 import numpy as np
 from numba.extending import register_jitable
 
-__all__ = ["splitmix64", "normal", "normal_pair"]
+__all__ = ["splitmix64", "normal", "normal_pair", "gauss", "ziggurat_tables", "ZIG_R", "ZIG_V"]
 
 _GAMMA = np.uint64(0x9E3779B97F4A7C15)
 _MIX1 = np.uint64(0xBF58476D1CE4E5B9)
@@ -58,3 +66,77 @@ def normal_pair(seed, p):
     r = math.sqrt(-2.0 * math.log(u1))
     a = 2.0 * math.pi * u2
     return r * math.cos(a), r * math.sin(a)
+
+
+#: The ziggurat's base-strip edge ``r`` (Marsaglia and Tsang 2000, N = 256) and the common area of
+#: its 256 layers under the unnormalised density ``f(x) = exp(-x^2 / 2)``:
+#: ``v = r f(r) + sqrt(pi / 2) erfc(r / sqrt 2)`` (the paper's 0.00492867323399, to double precision;
+#: with it the recursion of :func:`ziggurat_tables` closes at the top to 1e-14, tested).
+ZIG_R = 3.6541528853610088
+ZIG_V = ZIG_R * math.exp(-0.5 * ZIG_R * ZIG_R) + math.sqrt(0.5 * math.pi) * math.erfc(ZIG_R / math.sqrt(2.0))
+
+
+def ziggurat_tables() -> tuple[np.ndarray, np.ndarray]:
+    """``(X, Fx)``, 257 entries each: the layer edges ``X_0 = v / f(r) > X_1 = r > ... > X_255 >
+    X_256 = 0`` from ``X_{i+1} = sqrt(-2 ln(v / X_i + f(X_i)))``, and ``Fx_i = f(X_i)``.  Layer ``i``
+    is the rectangle ``[0, X_i] x [f(X_i), f(X_{i+1})]`` of area ``v`` (layer 0: the strip under
+    ``f`` up to ``r`` plus the tail beyond it)."""
+    X = np.empty(257)
+    X[0] = ZIG_V / math.exp(-0.5 * ZIG_R * ZIG_R)
+    X[1] = ZIG_R
+    for i in range(1, 255):
+        X[i + 1] = math.sqrt(-2.0 * math.log(ZIG_V / X[i] + math.exp(-0.5 * X[i] * X[i])))
+    X[256] = 0.0
+    return X, np.exp(-0.5 * X * X)
+
+
+_ZX, _ZF = ziggurat_tables()
+_ZX.setflags(write=False)
+_ZF.setflags(write=False)
+_M8 = np.uint64(0xFF)
+_B8 = np.uint64(256)
+
+
+@register_jitable
+def _unit(r):
+    """A uniform in [0, 1) from the top 53 bits of ``r``."""
+    return float(r >> np.uint64(11)) * _TWO53
+
+
+@register_jitable
+def gauss(seed, j):
+    """The ``j``-th standard normal of stream ``seed`` by the 256-layer ziggurat (module docstring)."""
+    r = splitmix64(seed, j)
+    i = np.int64(r & _M8)
+    z = _unit(r) * _ZX[i]
+    if z < _ZX[i + 1]:  # inside the layer's rectangle under f: the common case
+        return -z if (r & _B8) != np.uint64(0) else z
+    return _gauss_edge(r)
+
+
+@register_jitable
+def _gauss_edge(r):
+    """The ziggurat's rare cases for the draw ``r`` (the wedge, the tail, a rejection): further
+    uniforms from SplitMix64 seeded with ``r``."""
+    key = r
+    m = 0
+    while True:
+        i = np.int64(r & _M8)
+        z = _unit(r) * _ZX[i]
+        neg = (r & _B8) != np.uint64(0)
+        if z < _ZX[i + 1]:
+            return -z if neg else z
+        if i == 0:  # the tail beyond r: Marsaglia's exponential rejection
+            while True:
+                a = -math.log(1.0 - _unit(splitmix64(key, m))) / ZIG_R
+                b = -math.log(1.0 - _unit(splitmix64(key, m + 1)))
+                m += 2
+                if b + b > a * a:
+                    z = ZIG_R + a
+                    return -z if neg else z
+        y = _ZF[i] + _unit(splitmix64(key, m)) * (_ZF[i + 1] - _ZF[i])
+        m += 1
+        if y < math.exp(-0.5 * z * z):  # the wedge between the rectangle and f
+            return -z if neg else z
+        r = splitmix64(key, m)  # rejected: a fresh draw
+        m += 1

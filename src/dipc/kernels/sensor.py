@@ -11,20 +11,28 @@ measures the true state ``x_k``:
   (``a = 1``: unfiltered); at ``k = 0`` the estimate starts at the initial state's velocities.
 
 The noise ``n`` of sample ``k`` is Gaussian, one independent draw per component with the
-component's standard deviation, from the counter-based generator of :mod:`dipc.kernels.noise` on the
-stream :func:`sensor_seed` of the run's seed: the normals ``z_0 .. z_5`` of pairs ``3k, 3k+1, 3k+2``
-(Box-Muller, both outputs) go to the components ``x0, phi1, phi2, x0_dot, phi1_dot, phi2_dot`` in
-that order, so the positions take pairs ``3k`` and ``3k + 1`` only.  The controller sees the
-measurement of sample ``max(k - d, 0)`` (a delay of ``d`` periods; the first ``d`` samples see the
-initial state's).
+component's standard deviation: component ``c`` (state order ``x0, x0_dot, phi1, phi1_dot, phi2,
+phi2_dot``) takes normal ``6k + c`` of the ziggurat generator :func:`dipc.kernels.noise.gauss` on the
+stream :func:`sensor_seed` of the run's seed (a component with zero deviation draws nothing).  The
+controller sees the measurement of sample ``max(k - d, 0)`` (a delay of ``d`` periods; the first
+``d`` samples see the initial state's).
+
+Along with ``y`` the sensor gives the sines and cosines of the measured angles, which the
+model-based laws need: from those of the true angles by a short series in the offset
+(:func:`shift_sincos_small`; the measured angle is the true one plus noise and rounding), by libm
+where the offset reaches :data:`MEASURED_OFFSET_MAX`.  They equal libm's to rounding, and
+the delay buffer holds them with ``y`` (:data:`SLOT`), so a period calls no libm function for
+what the controller sees.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba.extending import register_jitable
 
-from .noise import normal_pair, splitmix64
+from .noise import gauss, splitmix64
 
 __all__ = [
     "RL_TAU",
@@ -44,8 +52,15 @@ __all__ = [
     "quantize",
     "sensor_seed",
     "sensor_noise",
+    "NOISE_BLOCK",
+    "noise_block",
+    "SLOT",
     "sense",
     "sense_init",
+    "MEASURED_OFFSET_MAX",
+    "shift_sincos_small",
+    "measured_trig",
+    "delay_slots",
 ]
 
 # packed layout of dipc.Realism.packed(dt, substeps)
@@ -62,6 +77,10 @@ RL_ALPHA = 14  # low-pass coefficient a (1: unfiltered)
 RL_ACT = 15  # 1: the actuator is not ideal
 RL_SENSE = 16  # 1: the sensor is not ideal
 RL_LEN = 17
+
+#: Entries of one sample in a delay buffer: the measurement ``y`` (6) and the sines and cosines of
+#: its two angles (``sin y2, cos y2, sin y4, cos y4``).
+SLOT = 10
 
 #: Stream constant of the sensor noise (``sensor_seed``), so that it is independent of the
 #: in-kernel disturbance noise drawn from the same run seed.
@@ -86,20 +105,40 @@ def sensor_seed(seed):
 def sensor_noise(sseed, k, rp):
     """The noise ``(n_x0, n_x0_dot, n_phi1, n_phi1_dot, n_phi2, n_phi2_dot)`` of sample ``k``."""
     o = RL_NOISE
+    j = 6 * k
     n0 = n1 = n2 = n3 = n4 = n5 = 0.0
-    if rp[o] > 0.0 or rp[o + 2] > 0.0:
-        a, b = normal_pair(sseed, 3 * k)
-        n0 = rp[o] * a
-        n2 = rp[o + 2] * b
-    if rp[o + 4] > 0.0 or rp[o + 1] > 0.0:
-        a, b = normal_pair(sseed, 3 * k + 1)
-        n4 = rp[o + 4] * a
-        n1 = rp[o + 1] * b
-    if rp[o + 3] > 0.0 or rp[o + 5] > 0.0:
-        a, b = normal_pair(sseed, 3 * k + 2)
-        n3 = rp[o + 3] * a
-        n5 = rp[o + 5] * b
+    for c in range(6):
+        sd = rp[o + c]
+        if sd > 0.0:
+            v = gauss(sseed, j + c) * sd
+            if c == 0:
+                n0 = v
+            elif c == 1:
+                n1 = v
+            elif c == 2:
+                n2 = v
+            elif c == 3:
+                n3 = v
+            elif c == 4:
+                n4 = v
+            else:
+                n5 = v
     return n0, n1, n2, n3, n4, n5
+
+
+#: Samples of sensor noise a compiled run draws at a time (:func:`noise_block`).
+NOISE_BLOCK = 64
+
+
+@register_jitable
+def noise_block(sseed, k0, rp, out):
+    """Rows ``i`` of ``out`` (``(m, 6)``) := :func:`sensor_noise` of samples ``k0 + i``: the compiled
+    loops draw their noise a block at a time, apart from the step (the same numbers)."""
+    for i in range(out.shape[0]):
+        n = sensor_noise(sseed, k0 + i, rp)
+        for c in range(6):
+            out[i, c] = n[c]
+    return out
 
 
 @register_jitable
@@ -108,11 +147,42 @@ def sense_init(x):
     return x[0], x[2], x[4], x[1], x[3], x[5]
 
 
+#: Largest offset ``|p - phi|`` [rad] of a measured angle from the true one for which
+#: :func:`measured_trig` uses its short series (noise and encoder rounding are far below it).
+MEASURED_OFFSET_MAX = 2.0**-8
+
+
 @register_jitable
-def sense(x, k, dt, rp, sseed, mem):
-    """The measurement ``y`` (6-tuple, state order) of the true state ``x`` at sample ``k`` and the
-    sensor's new memory (``mem``: that of sample ``k - 1``, or :func:`sense_init` at ``k = 0``)."""
-    n = sensor_noise(sseed, k, rp)
+def shift_sincos_small(s, c, d):
+    """``(sin(a + d), cos(a + d))`` from ``s = sin a``, ``c = cos a`` for ``|d| < MEASURED_OFFSET_MAX``:
+    the series of ``sin d`` to ``d^5`` and ``cos d`` to ``d^6`` (truncation below 3e-21)."""
+    d2 = d * d
+    sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0)))
+    cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0)))
+    return s * cd + c * sd, c * cd - s * sd
+
+
+@register_jitable
+def measured_trig(s1, c1, s2, c2, x, p1, p2):
+    """``(sin p1, cos p1, sin p2, cos p2)`` of the measured angles ``p1, p2`` from ``s1, c1, s2, c2``
+    of the true ones ``x[2], x[4]``: :func:`shift_sincos_small`, or libm where an offset reaches
+    ``MEASURED_OFFSET_MAX`` (checked after the series, which keeps the common case branch-free)."""
+    d1 = p1 - x[2]
+    d2 = p2 - x[4]
+    a1, b1 = shift_sincos_small(s1, c1, d1)
+    a2, b2 = shift_sincos_small(s2, c2, d2)
+    if not (max(abs(d1), abs(d2)) < MEASURED_OFFSET_MAX):
+        a1, b1, a2, b2 = math.sin(p1), math.cos(p1), math.sin(p2), math.cos(p2)
+    return a1, b1, a2, b2
+
+
+@register_jitable
+def sense(x, k, dt, rp, n, mem, s1, c1, s2, c2):
+    """The measurement ``y`` (6-tuple, state order) of the true state ``x`` at sample ``k`` with the
+    noise ``n`` (:func:`sensor_noise` of sample ``k``, or a row of :func:`noise_block`), the sines
+    and cosines of its angles ``(sin y2, cos y2, sin y4, cos y4)`` (from ``s1, c1, s2, c2`` of the
+    true angles, :func:`measured_trig`) and the sensor's new memory (``mem``: that of sample
+    ``k - 1``, or :func:`sense_init` at ``k = 0``)."""
     p0 = quantize(x[0] + n[0], rp[RL_QX])
     p1 = quantize(x[2] + n[2], rp[RL_QPHI])
     p2 = quantize(x[4] + n[4], rp[RL_QPHI])
@@ -128,4 +198,12 @@ def sense(x, k, dt, rp, sseed, mem):
         v0 = x[1] + n[1]
         v1 = x[3] + n[3]
         v2 = x[5] + n[5]
-    return (p0, v0, p1, v1, p2, v2), (p0, p1, p2, v0, v1, v2)
+    t = measured_trig(s1, c1, s2, c2, x, p1, p2)
+    return (p0, v0, p1, v1, p2, v2), t, (p0, p1, p2, v0, v1, v2)
+
+
+@register_jitable
+def delay_slots(k, nd):
+    """``(w, r)`` in a ring of ``nd + 1`` slots: ``w`` takes sample ``k``'s measurement, ``r`` holds
+    that of sample ``max(k - nd, 0)``, which the controller sees (written before it is read)."""
+    return k % (nd + 1), max(k - nd, 0) % (nd + 1)
