@@ -126,8 +126,8 @@ def _law_before(cls, ctrl, cp, P, x):
 
 @pytest.mark.parametrize("plant_friction", [False, True])
 def test_every_path_agrees_with_a_friction_design_model(plant_friction):
-    """numpy loop, compiled single run and the batch lanes (ideal lanes for a frictionless plant,
-    engine.lanes_real otherwise), one by one and in lanes, are the same runs bit for bit."""
+    """numpy loop, compiled single run and the batch (ideal lanes for a frictionless plant, run_one
+    otherwise), one by one and in lanes, are the same runs bit for bit."""
     model = dipc.DIPCParams(**MILD)
     plant = model if plant_friction else dipc.DIPCParams()
     ctrls = [dipc.DBSMC(model=model), dipc.SMC(model=model), dipc.DBSMC(), dipc.LQR(model=model)]

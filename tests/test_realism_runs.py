@@ -188,8 +188,9 @@ def test_metadata_and_json_record_the_realism():
 
 
 def test_batch_lanes_with_friction_and_realism_equal_one_by_one():
-    """The lock-step lanes (engine.lanes_real) hold friction and realism: their summaries equal the
-    single runs bit for bit, for mixed controllers, plants, realisms, substeps and lane refills."""
+    """A batch that mixes ideal runs (lock-step lanes) with runs with friction and realism (one by one)
+    gives the single runs' summaries bit for bit, for mixed controllers, plants, realisms, substeps
+    and lane refills, and the split is as documented."""
     rng = np.random.default_rng(0)
     N = 11
     x0s = np.tile(X0, (N, 1))
@@ -211,3 +212,16 @@ def test_batch_lanes_with_friction_and_realism_equal_one_by_one():
             ctrls[i], x0s[i], params=plants[i], t_final=1.0, substeps=2, realism=reals[i], seed=int(seeds[i])
         )
         assert a.x_final[i].tobytes() == r.x[-1].tobytes()
+
+
+def test_realistic_runs_split():
+    """engine.realistic_runs: friction in the plant or a non-ideal realism sends a run one by one."""
+    from dipc.engine.driver import realistic_runs
+
+    Fs = np.zeros((4, 6))
+    Fs[1, 3] = 0.1
+    rps = np.stack([Realism().packed(1e-3), Realism().packed(1e-3), Realism(tau_u=0.01).packed(1e-3)] * 2)[:4]
+    rps[3] = Realism(noise_std=1e-3).packed(1e-3)
+    assert realistic_runs(4, Fs, rps).tolist() == [False, True, True, True]
+    assert realistic_runs(4, None, None).tolist() == [False] * 4
+    assert realistic_runs(3, Fs[:1], None).tolist() == [False] * 3  # a shared frictionless plant

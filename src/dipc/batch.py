@@ -124,8 +124,8 @@ def simulate_batch(
         Summaries only: runs advanced together in lock step, so that the step vectorises across
         runs; a lane whose run ends takes the next run (default :data:`dipc.engine.LANES` = 16);
         1 runs each trajectory on its own (the single-run engine).  The summaries are the same bit for bit; trajectories
-        (``summaries_only=False``) always run one by one.  Runs with friction or realism go through
-        the lanes of :mod:`dipc.engine.lanes_real`.
+        (``summaries_only=False``) always run one by one, and so do runs with friction or realism
+        (their branches do not vectorise; a batch that mixes them with ideal runs is split).
     realism : Realism or sequence of N of them, optional
         Actuator lag, delay, sensor noise, quantisation and velocity estimation of each run
         (:class:`dipc.Realism`; shared or per run), exactly as in :func:`dipc.simulate`: run ``i``

@@ -1,4 +1,10 @@
-"""The batch driver: many runs in parallel, per run (:func:`run_one`) or in lanes (:mod:`.lanes`)."""
+"""The batch driver: many runs in parallel, per run (:func:`run_one`) or in lanes (:mod:`.lanes`).
+
+The lock-step lanes serve the ideal runs (no friction, ideal realism), whose step vectorises across
+runs; runs with friction or realism go one by one through :func:`run_one` (their branches do not
+vectorise, and lock-stepping them was measured slower: ``docs/performance.md``).  A batch that
+mixes both is split, and each run's summary is the same bit for bit whichever way it goes.
+"""
 
 from __future__ import annotations
 
@@ -8,10 +14,9 @@ from numba import prange
 
 from .cache import compile_inlined, jit
 from .lanes import LANES, batch_lanes
-from .lanes_real import batch_lanes_real
 from .single import run_one
 
-__all__ = ["batch_runs", "run_batch"]
+__all__ = ["batch_runs", "run_batch", "realistic_runs"]
 
 
 @jit(inline="always")
@@ -142,6 +147,34 @@ def batch_runs(
     return count
 
 
+def realistic_runs(count, Fs, rps) -> np.ndarray:
+    """``(count,)`` bool: the runs whose plant has friction or whose realism is not ideal."""
+    from .. import kernels
+
+    real = np.zeros(count, dtype=bool)
+    if Fs is not None:
+        real |= np.broadcast_to(np.any(Fs != 0.0, axis=1), (count,))
+    if rps is not None:
+        flags = (rps[:, kernels.RL_ACT] != 0.0) | (rps[:, kernels.RL_SENSE] != 0.0)
+        real |= np.broadcast_to(flags, (count,))
+    return real
+
+
+def _take(a, idx):
+    """Rows ``idx`` of a per-run input (a shared one, with one row, as it is)."""
+    return a if a.shape[0] == 1 else np.ascontiguousarray(a[idx])
+
+
+def _with_chunksize(chunksize, fn, args):
+    compile_inlined(fn, args)
+    old = numba.get_parallel_chunksize()
+    numba.set_parallel_chunksize(int(chunksize))
+    try:
+        return fn(*args)
+    finally:
+        numba.set_parallel_chunksize(old)
+
+
 def run_batch(
     count,
     kinds,
@@ -169,85 +202,50 @@ def run_batch(
 ):
     """Low-level parallel batch (validated, C-contiguous inputs; see :func:`dipc.batch.simulate_batch`).
 
-    Summaries only (``xs`` and ``us`` without samples) and ``lanes >= 2``: queues of ``queue`` runs
-    (default: a quarter of the runs per thread, between ``lanes`` and ``64 lanes``) go through
-    ``lanes`` lanes in lock step (:func:`lanes_queue`, SIMD across runs), one queue per thread
-    at a time.
-    Otherwise each run is :func:`run_one`, ``chunksize`` runs handed to a thread at a time (dynamic
-    scheduling balances runs that fail early against runs that go to the end).  Both give the
-    same summaries bit for bit.  ``Fs`` (friction, ``(R, 6)``) and ``rps`` (packed realism,
-    ``(R, RL_LEN)``) go through the lanes of :mod:`.lanes_real` (or one by one with ``lanes=1``).
+    Summaries only (``xs`` and ``us`` without samples) and ``lanes >= 2``: the ideal runs go in queues
+    of ``queue`` runs (default: a quarter of the runs per thread, between ``lanes`` and ``64 lanes``)
+    through ``lanes`` lanes in lock step (:func:`lanes_queue`, SIMD across runs), one queue per
+    thread at a time.  Every other run is :func:`run_one`, ``chunksize`` runs handed to a thread at a
+    time (dynamic scheduling balances runs that fail early against runs that go to the end).  Both
+    give the same summaries bit for bit.  ``Fs``: the plants' friction ``(R, 6)`` or ``None``;
+    ``rps``: the packed realism ``(R, RL_LEN)`` or ``None``.
     """
-    if lanes >= 2 and xs.shape[1] == 0 and us.shape[1] == 0 and (Fs is not None or rps is not None):
-        from .. import kernels
+    per_run = (kinds, cps, x0s, Ps, ds, dps, seeds, u_maxs, track_limits)
+    if lanes < 2 or xs.shape[1] != 0 or us.shape[1] != 0:
+        return _one_by_one(count, per_run, n, dt, substeps, bands, dec, xs, us, summ, chunksize, Fs, rps)
+    real = realistic_runs(count, Fs, rps)
+    for mask, lane in ((~real, True), (real, False)):
+        idx = np.flatnonzero(mask)
+        if idx.size == 0:
+            continue
+        whole = idx.size == count
+        part = per_run if whole else tuple(_take(a, idx) for a in per_run)
+        sub = summ if whole else np.empty((idx.size, summ.shape[1]))
+        if lane:
+            _lanes(idx.size, part, n, dt, substeps, bands, sub, lanes, queue)
+        else:
+            fr = None if Fs is None else _take(Fs, idx)
+            fr = None if fr is None or not np.any(fr) else fr
+            rr = None if rps is None else _take(rps, idx)
+            _one_by_one(idx.size, part, n, dt, substeps, bands, dec, xs, us, sub, chunksize, fr, rr)
+        if not whole:
+            summ[idx] = sub
+    return count
 
-        if queue is None:
-            queue = max(lanes, min(64 * lanes, -(-count // (4 * numba.get_num_threads()))))
-        dmax = 0 if rps is None else int(np.max(rps[:, kernels.RL_DELAY]))
-        args = (count, int(lanes), int(queue), kinds, cps, x0s, Ps, Fs, rps, dmax, n, dt, substeps)
-        args = args + (ds, dps, seeds, u_maxs, track_limits, bands, summ)
-        compile_inlined(batch_lanes_real, args)
-        old = numba.get_parallel_chunksize()
-        numba.set_parallel_chunksize(1)
-        try:
-            return batch_lanes_real(*args)
-        finally:
-            numba.set_parallel_chunksize(old)
-    if lanes >= 2 and xs.shape[1] == 0 and us.shape[1] == 0 and Fs is None and rps is None:
-        if queue is None:
-            queue = max(lanes, min(64 * lanes, -(-count // (4 * numba.get_num_threads()))))
-        args = (
-            count,
-            int(lanes),
-            int(queue),
-            kinds,
-            cps,
-            x0s,
-            Ps,
-            n,
-            dt,
-            substeps,
-            ds,
-            dps,
-            seeds,
-            u_maxs,
-            track_limits,
-            bands,
-            summ,
-        )
-        compile_inlined(batch_lanes, args)
-        old = numba.get_parallel_chunksize()
-        numba.set_parallel_chunksize(1)
-        try:
-            return batch_lanes(*args)
-        finally:
-            numba.set_parallel_chunksize(old)
-    old = numba.get_parallel_chunksize()
-    numba.set_parallel_chunksize(int(chunksize))
-    try:
-        args = (
-            count,
-            kinds,
-            cps,
-            x0s,
-            Ps,
-            Fs,
-            rps,
-            n,
-            dt,
-            substeps,
-            ds,
-            dps,
-            seeds,
-            u_maxs,
-            track_limits,
-            bands,
-            dec,
-            xs,
-            us,
-            summ,
-        )
-        compile_inlined(batch_runs, args)
-        return batch_runs(*args)
-    finally:
-        numba.set_parallel_chunksize(old)
+
+def _lanes(count, per_run, n, dt, substeps, bands, summ, lanes, queue):
+    """The ideal runs in lock-step lanes (:func:`batch_lanes`)."""
+    kinds, cps, x0s, Ps, ds, dps, seeds, u_maxs, track_limits = per_run
+    if queue is None:
+        queue = max(lanes, min(64 * lanes, -(-count // (4 * numba.get_num_threads()))))
+    args = (count, int(lanes), int(queue), kinds, cps, x0s, Ps, n, dt, substeps)
+    args = args + (ds, dps, seeds, u_maxs, track_limits, bands, summ)
+    return _with_chunksize(1, batch_lanes, args)
+
+
+def _one_by_one(count, per_run, n, dt, substeps, bands, dec, xs, us, summ, chunksize, Fs, rps):
+    """Each run by :func:`run_one` (:func:`batch_runs`)."""
+    kinds, cps, x0s, Ps, ds, dps, seeds, u_maxs, track_limits = per_run
+    args = (count, kinds, cps, x0s, Ps, Fs, rps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits)
+    args = args + (bands, dec, xs, us, summ)
+    return _with_chunksize(chunksize, batch_runs, args)
