@@ -4,7 +4,7 @@ A per-run vector of :data:`DIST_FIELDS` gives ``d(t_k)`` as the sum of the profi
 :mod:`dipc.disturbances` (same formulas: ``sinusoid``, ``bias``, ``pulse``) plus white Gaussian
 noise ``noise_std * z_k``.  ``z_k`` is counter-based, so it depends only on the run's 64-bit
 seed and on ``k`` (never on threads or on the order of runs): the first normal of pair ``k`` of
-:mod:`dipc.kernels.noise` (SplitMix64 outputs ``2k, 2k+1``, Box-Muller).
+:func:`dipc.kernels.noise.normal` (SplitMix64 outputs ``2k, 2k+1``, Box-Muller).
 """
 
 from __future__ import annotations

@@ -110,7 +110,7 @@ from .laws import (
     smc_law_t,
     switching,
 )
-from .noise import gauss, normal, normal_pair, splitmix64
+from .noise import gauss, normal, splitmix64
 from .physics import (
     affine_terms,
     affine_terms_t,
@@ -185,7 +185,6 @@ __all__ = [
     "actuator_at",
     "gauss",
     "normal",
-    "normal_pair",
     "splitmix64",
     "RL_ACT",
     "RL_ALPHA",

@@ -1,10 +1,12 @@
-"""The counter-based Gaussian generator shared by the in-kernel disturbance and the sensor noise.
+"""The counter-based Gaussian generators of the in-kernel disturbance and of the sensor noise.
 
 ``r_j`` is the ``j``-th output (0-based) of SplitMix64 seeded with ``seed``
-(``r_j = mix64(seed + (j + 1) * 0x9E3779B97F4A7C15)``); pair ``p`` of uniforms is
-``u1 = ((r_2p >> 11) + 0.5) / 2**53``, ``u2 = (r_{2p+1} >> 11) / 2**53``, and Box-Muller gives
-the two normals ``sqrt(-2 ln u1) cos(2 pi u2)`` and ``sqrt(-2 ln u1) sin(2 pi u2)``.  A draw depends
-only on the seed and its index, never on threads or the order of runs.
+(``r_j = mix64(seed + (j + 1) * 0x9E3779B97F4A7C15)``).  A draw depends only on the seed and its
+index, never on threads or the order of runs.
+
+:func:`normal` (the disturbance's white noise, ``z_k``): Box-Muller on the uniforms
+``u1 = ((r_2k >> 11) + 0.5) / 2**53``, ``u2 = (r_{2k+1} >> 11) / 2**53``,
+``z_k = sqrt(-2 ln u1) cos(2 pi u2)``.
 
 :func:`gauss` (the sensor noise) is a second, faster counter-based normal: the ziggurat method of
 Marsaglia and Tsang (2000, "The Ziggurat Method for Generating Random Variables", J. Stat. Softw.
@@ -26,7 +28,7 @@ import math
 import numpy as np
 from numba.extending import register_jitable
 
-__all__ = ["splitmix64", "normal", "normal_pair", "gauss", "ziggurat_tables", "ZIG_R", "ZIG_V"]
+__all__ = ["splitmix64", "normal", "gauss", "ziggurat_tables", "ZIG_R", "ZIG_V"]
 
 _GAMMA = np.uint64(0x9E3779B97F4A7C15)
 _MIX1 = np.uint64(0xBF58476D1CE4E5B9)
@@ -54,18 +56,9 @@ def _uniforms(seed, p):
 
 @register_jitable
 def normal(seed, k):
-    """The first normal of pair ``k`` (the in-kernel disturbance's ``z_k``)."""
+    """The in-kernel disturbance's ``z_k`` (Box-Muller on outputs ``2k, 2k + 1``)."""
     u1, u2 = _uniforms(seed, k)
     return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
-
-
-@register_jitable
-def normal_pair(seed, p):
-    """Both normals of pair ``p``."""
-    u1, u2 = _uniforms(seed, p)
-    r = math.sqrt(-2.0 * math.log(u1))
-    a = 2.0 * math.pi * u2
-    return r * math.cos(a), r * math.sin(a)
 
 
 #: The ziggurat's base-strip edge ``r`` (Marsaglia and Tsang 2000, N = 256) and the common area of

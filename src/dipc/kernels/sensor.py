@@ -52,6 +52,7 @@ __all__ = [
     "quantize",
     "sensor_seed",
     "sensor_noise",
+    "noise_component",
     "NOISE_BLOCK",
     "noise_block",
     "SLOT",
@@ -102,28 +103,26 @@ def sensor_seed(seed):
 
 
 @register_jitable
+def noise_component(sseed, k, c, sd):
+    """The noise of component ``c`` (state order) at sample ``k``: normal ``6k + c`` of
+    :func:`dipc.kernels.noise.gauss` times its deviation ``sd`` (``0`` without a draw when ``sd <= 0``)."""
+    if sd > 0.0:
+        return gauss(sseed, 6 * k + c) * sd
+    return 0.0
+
+
+@register_jitable
 def sensor_noise(sseed, k, rp):
     """The noise ``(n_x0, n_x0_dot, n_phi1, n_phi1_dot, n_phi2, n_phi2_dot)`` of sample ``k``."""
     o = RL_NOISE
-    j = 6 * k
-    n0 = n1 = n2 = n3 = n4 = n5 = 0.0
-    for c in range(6):
-        sd = rp[o + c]
-        if sd > 0.0:
-            v = gauss(sseed, j + c) * sd
-            if c == 0:
-                n0 = v
-            elif c == 1:
-                n1 = v
-            elif c == 2:
-                n2 = v
-            elif c == 3:
-                n3 = v
-            elif c == 4:
-                n4 = v
-            else:
-                n5 = v
-    return n0, n1, n2, n3, n4, n5
+    return (
+        noise_component(sseed, k, 0, rp[o]),
+        noise_component(sseed, k, 1, rp[o + 1]),
+        noise_component(sseed, k, 2, rp[o + 2]),
+        noise_component(sseed, k, 3, rp[o + 3]),
+        noise_component(sseed, k, 4, rp[o + 4]),
+        noise_component(sseed, k, 5, rp[o + 5]),
+    )
 
 
 #: Samples of sensor noise a compiled run draws at a time (:func:`noise_block`).
@@ -135,9 +134,8 @@ def noise_block(sseed, k0, rp, out):
     """Rows ``i`` of ``out`` (``(m, 6)``) := :func:`sensor_noise` of samples ``k0 + i``: the compiled
     loops draw their noise a block at a time, apart from the step (the same numbers)."""
     for i in range(out.shape[0]):
-        n = sensor_noise(sseed, k0 + i, rp)
         for c in range(6):
-            out[i, c] = n[c]
+            out[i, c] = noise_component(sseed, k0 + i, c, rp[RL_NOISE + c])
     return out
 
 
