@@ -24,6 +24,15 @@ def _row(a, i):
     return a[i] if a.shape[0] > 1 else a[0]
 
 
+@jit(inline="always")
+def _row_or_none(a, i):
+    """Row ``i`` of a per-run input (:func:`_row`), or ``None`` for an absent one (``a is None``
+    is decided when numba compiles, so each case is its own code)."""
+    if a is None:
+        return None
+    return _row(a, i)
+
+
 @jit(parallel=True)
 def batch_runs(
     count, kinds, cps, x0s, Ps, Fs, rps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, dec, xs, us, summ
@@ -34,116 +43,29 @@ def batch_runs(
     or ``None`` (numba prunes the ``None`` cases when it compiles)."""
     for ii in prange(count):
         i = np.int64(ii)
-        z = np.int64(0)
-        ik = i if kinds.shape[0] > 1 else z
-        ic = i if cps.shape[0] > 1 else z
-        ix = i if x0s.shape[0] > 1 else z
-        ip = i if Ps.shape[0] > 1 else z
-        idd = i if ds.shape[0] > 1 else z
-        idp = i if dps.shape[0] > 1 else z
-        ise = i if seeds.shape[0] > 1 else z
-        ium = i if u_maxs.shape[0] > 1 else z
-        itl = i if track_limits.shape[0] > 1 else z
-        ixs = i if xs.shape[0] > 1 else z
-        ius = i if us.shape[0] > 1 else z
-        if Fs is None:
-            if rps is None:
-                run_one(
-                    kinds[ik],
-                    cps[ic],
-                    x0s[ix],
-                    Ps[ip],
-                    None,
-                    None,
-                    n,
-                    dt,
-                    substeps,
-                    ds[idd],
-                    dps[idp],
-                    seeds[ise],
-                    u_maxs[ium],
-                    track_limits[itl],
-                    bands,
-                    dec,
-                    xs[ixs],
-                    us[ius],
-                    np.empty(0),
-                    np.empty((0, 6)),
-                    summ[i],
-                )
-            else:
-                run_one(
-                    kinds[ik],
-                    cps[ic],
-                    x0s[ix],
-                    Ps[ip],
-                    None,
-                    _row(rps, i),
-                    n,
-                    dt,
-                    substeps,
-                    ds[idd],
-                    dps[idp],
-                    seeds[ise],
-                    u_maxs[ium],
-                    track_limits[itl],
-                    bands,
-                    dec,
-                    xs[ixs],
-                    us[ius],
-                    np.empty(0),
-                    np.empty((0, 6)),
-                    summ[i],
-                )
-        else:
-            if rps is None:
-                run_one(
-                    kinds[ik],
-                    cps[ic],
-                    x0s[ix],
-                    Ps[ip],
-                    _row(Fs, i),
-                    None,
-                    n,
-                    dt,
-                    substeps,
-                    ds[idd],
-                    dps[idp],
-                    seeds[ise],
-                    u_maxs[ium],
-                    track_limits[itl],
-                    bands,
-                    dec,
-                    xs[ixs],
-                    us[ius],
-                    np.empty(0),
-                    np.empty((0, 6)),
-                    summ[i],
-                )
-            else:
-                run_one(
-                    kinds[ik],
-                    cps[ic],
-                    x0s[ix],
-                    Ps[ip],
-                    _row(Fs, i),
-                    _row(rps, i),
-                    n,
-                    dt,
-                    substeps,
-                    ds[idd],
-                    dps[idp],
-                    seeds[ise],
-                    u_maxs[ium],
-                    track_limits[itl],
-                    bands,
-                    dec,
-                    xs[ixs],
-                    us[ius],
-                    np.empty(0),
-                    np.empty((0, 6)),
-                    summ[i],
-                )
+        run_one(
+            _row(kinds, i),
+            _row(cps, i),
+            _row(x0s, i),
+            _row(Ps, i),
+            _row_or_none(Fs, i),
+            _row_or_none(rps, i),
+            n,
+            dt,
+            substeps,
+            _row(ds, i),
+            _row(dps, i),
+            _row(seeds, i),
+            _row(u_maxs, i),
+            _row(track_limits, i),
+            bands,
+            dec,
+            _row(xs, i),
+            _row(us, i),
+            np.empty(0),
+            np.empty((0, 6)),
+            summ[i],
+        )
     return count
 
 
