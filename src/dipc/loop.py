@@ -18,7 +18,7 @@ from . import kernels
 from .controllers.base import ControllerBase
 from .tables import Status
 
-__all__ = ["rk4_step", "simulate_numpy", "RealismLoop"]
+__all__ = ["rk4_step", "simulate_numpy", "RealismLoop", "applied_force", "advance"]
 
 
 def rk4_step(x, u, P, h) -> np.ndarray:
@@ -71,6 +71,33 @@ class RealismLoop:
         u4 = kernels.actuator_at(u1, ucmd, h, rp[kernels.RL_TAU], rp[kernels.RL_DUMAX], rp[kernels.RL_EF])
         self.u_state = u4
         return u1, u2, u4
+
+
+def applied_force(ucmd, dk, real=None) -> float:
+    """The force on the cart at the start of a period: the (saturated) command ``ucmd``, or with a
+    lagging actuator (``real``, a :class:`RealismLoop`) its state, plus the disturbance ``dk``."""
+    if real is not None and real.act:
+        return real.u_state + (0.0 + dk)
+    return ucmd + dk
+
+
+def advance(x, ucmd, dk, P, F, h, substeps, k, real=None) -> np.ndarray:
+    """The state at the end of period ``k`` from ``x``: ``substeps`` RK4 steps of ``h`` with the held
+    command (or the lagging actuator's force at the stage times) plus ``dk``, then the periodic
+    flush of subnormal components.  One period of :func:`simulate_numpy`; public for drivers that
+    step the loop one period at a time (the Gymnasium environment)."""
+    act = real is not None and real.act
+    dist = 0.0 + dk
+    ua = ucmd + dk
+    for _ in range(substeps):
+        if act:
+            u1, u2, u4 = real.forces(ucmd, h)
+            x = np.array(kernels.rk4_step3(x, u1 + dist, u2 + dist, u4 + dist, P, F, h))
+        else:
+            x = np.array(kernels.rk4_step3(x, ua, ua, ua, P, F, h))
+    if kernels.flush_due(k):
+        x = np.array(kernels.flush_tiny(x))
+    return x
 
 
 def _command(controller, t, y, trig) -> float:
@@ -130,11 +157,7 @@ def simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limit
         uc = _command(controller, k * dt, y, trig)
         ucmd = kernels.saturate(uc, u_lim)
         dk = d[k] if has_d else 0.0
-        if act:  # the force lags the command; the disturbance adds to the applied force
-            dist = 0.0 + dk
-            ua = real.u_state + dist
-        else:
-            ua = ucmd + dk
+        ua = applied_force(ucmd, dk, real)  # with a lagging actuator: its state, plus the disturbance
         if k % every == 0:
             ucs[k // every] = uc
             us[k // every] = ua
@@ -144,14 +167,7 @@ def simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limit
             us[r] = ua
             ucs[r] = uc
             return out(r, int(Status.DIVERGED), k + 1)
-        for _ in range(substeps):
-            if act:
-                u1, u2, u4 = real.forces(ucmd, h)
-                x = np.array(kernels.rk4_step3(x, u1 + dist, u2 + dist, u4 + dist, P, F, h))
-            else:
-                x = np.array(kernels.rk4_step3(x, ua, ua, ua, P, F, h))
-        if kernels.flush_due(k):
-            x = np.array(kernels.flush_tiny(x))
+        x = advance(x, ucmd, dk, P, F, h, substeps, k, real)
         code = _code(x, track_limit)
         if code or (k + 1) % every == 0:
             xs[r] = x

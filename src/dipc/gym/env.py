@@ -21,7 +21,7 @@ import numpy as np
 from gymnasium import spaces
 
 from .. import kernels
-from ..loop import RealismLoop
+from ..loop import RealismLoop, advance, applied_force
 from ..params import DIPCParams
 from ..simulate import simulate
 from ..tables import STATE_NAMES, Status
@@ -211,21 +211,12 @@ class DIPCEnv(gymnasium.Env):
 
     def _advance_realism(self, force: float, d: float) -> float:
         """One control period with the actuator of :class:`dipc.loop.RealismLoop`, as the loop of
-        ``dipc.simulate(..., realism=...)`` runs it (the same kernels in the same order)."""
-        loop, h = self._loop, self.dt / self.substeps
+        ``dipc.simulate(..., realism=...)`` runs it (:func:`dipc.loop.applied_force`,
+        :func:`dipc.loop.advance`); the applied force."""
         P = self.params.as_array()
         F = self.params.friction() if self.params.has_friction else None
-        x = self.state
-        if loop.act:  # the force lags the command; the disturbance adds to the applied force
-            applied = loop.u_state + d
-            for _ in range(self.substeps):
-                u1, u2, u4 = loop.forces(force, h)
-                x = np.array(kernels.rk4_step3(x, u1 + d, u2 + d, u4 + d, P, F, h))
-        else:
-            applied = force + d
-            for _ in range(self.substeps):
-                x = np.array(kernels.rk4_step3(x, applied, applied, applied, P, F, h))
-        self.state = np.array(kernels.flush_tiny(x)) if kernels.flush_due(self.steps) else x  # as the simulator
+        applied = applied_force(force, d, self._loop)
+        self.state = advance(self.state, force, d, P, F, self.dt / self.substeps, self.substeps, self.steps, self._loop)
         return applied
 
     def _observe(self) -> np.ndarray:
