@@ -138,10 +138,17 @@ def run_one(
     k_last = n
     uc = 0.0
     ua = 0.0
+    ph = 0  # the sample's phase and row on the record grid: k mod dec, k div dec, as counters
+    row = 0
     for k in range(n + 1):
+        grid = ph == 0
+        r = row
+        ph += 1
+        if ph == dec:
+            ph = 0
+            row += 1
         # ---- sample k: record and measure the state x_k
-        if rec_x and k % dec == 0:
-            r = k // dec
+        if rec_x and grid:
             for i in range(6):
                 xs[r, i] = x[i]
         if do_sum:
@@ -173,9 +180,9 @@ def run_one(
             else:
                 yd = x
                 uc = kernels.control_law_t(kind, cp, x, s1, c1, s2, c2)
-            if rec_y and k % dec == 0:
+            if rec_y and grid:
                 for i in range(6):
-                    ys[k // dec, i] = yd[i]
+                    ys[r, i] = yd[i]
         ua = kernels.saturate(uc, u_max)
         if act:  # the force lags the (saturated) command; the disturbance adds to the applied force
             ucmd = ua
@@ -188,10 +195,10 @@ def run_one(
             if has_d:
                 ua += d_row[k]
             ua += disturbance(dp, seed, k, dt)
-        if rec_u and k % dec == 0:
-            us[k // dec] = ua
-        if rec_uc and k % dec == 0:
-            ucs[k // dec] = uc
+        if rec_u and grid:
+            us[r] = ua
+        if rec_uc and grid:
+            ucs[r] = uc
         if do_sum:
             u_peak, u_eff, u_tv, u_prev = u_update(k, ua, u_peak, u_eff, u_tv, u_prev, dt)
         if not math.isfinite(ua):
