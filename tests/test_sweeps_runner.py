@@ -124,3 +124,24 @@ def test_wilson_interval_rejects_bad_counts():
         wilson_interval(3, 0)
     with pytest.raises(ValueError):
         wilson_interval(4, 3)
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["roa", "--grid", "3x3", "--t-final", "0.1"],
+        ["montecarlo", "--n", "4", "--t-final", "0.1"],
+        ["benchmark", "--quick", "--criteria", "saturation", "--t-final", "0.1"],
+    ],
+    ids=lambda c: c[0],
+)
+def test_unreachable_scheduler_is_exit_2_and_writes_nothing(tmp_path, monkeypatch, capsys, command):
+    """An address nobody listens on: one line naming --scheduler, exit 2, no --out directory."""
+    from dipc.cli import main, sweep_options
+
+    monkeypatch.setattr(sweep_options, "CONNECT_TIMEOUT_S", 1.0)
+    out = tmp_path / "sweep"
+    assert main([*command, "--controller", "lqr", "--out", str(out), "--scheduler", "tcp://127.0.0.1:1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--scheduler: cannot reach the Dask scheduler" in err and "Traceback" not in err
+    assert not out.exists()

@@ -11,8 +11,7 @@ from collections import Counter
 
 import pytest
 
-from dipc.cli import main
-from dipc.cli import tune as tune_cli
+from dipc.cli import main, sweep_options
 
 distributed = pytest.importorskip("distributed")
 
@@ -77,7 +76,7 @@ def test_dask_gives_the_local_bytes_and_resumes(tmp_path, monkeypatch, cluster):
     ],
 )
 def test_bad_scheduler_address(tmp_path, monkeypatch, capsys, address, needle):
-    monkeypatch.setattr(tune_cli, "CONNECT_TIMEOUT_S", 1.0)
+    monkeypatch.setattr(sweep_options, "CONNECT_TIMEOUT_S", 1.0)
     out = tmp_path / "run"
     assert main(["tune", *FAST, "--budget", "5", "--out", str(out), "--scheduler", address]) == 2
     err = capsys.readouterr().err

@@ -6,7 +6,7 @@ import argparse
 
 from ..tables import STATE_NAMES
 from .common import CLIError
-from .sweep_options import add_sweep_options, parse_pair, resolve_sweep, sweep_dir
+from .sweep_options import add_sweep_options, parse_pair, reach_scheduler, resolve_sweep, sweep_dir
 
 
 def register(sub) -> None:
@@ -92,15 +92,28 @@ def run(args: argparse.Namespace) -> int:
         )
     else:
         roa_sample_runset(spec["controllers"], n=1, ranges=ranges, params=spec["params"])
-    out = sweep_dir("roa", args)
-    if out is not None:
-        out.open(ROA_OUTPUTS + ("summary.json", "report.md"))
-    if args.sample is None:
-        res = roa_grid(
-            spec["controllers"], axes=axes, ranges=ranges, shape=shape, x0=spec["x0"], seed=args.seed, out=out, **common
-        )
-    else:
-        res = roa_sample(spec["controllers"], n=args.sample, ranges=ranges, seed=args.seed, out=out, **common)
+    client, close = reach_scheduler(args.scheduler)  # an unreachable scheduler: exit 2 before --out is made
+    try:
+        if client is not None:
+            common["scheduler"] = client
+        out = sweep_dir("roa", args)
+        if out is not None:
+            out.open(ROA_OUTPUTS + ("summary.json", "report.md"))
+        if args.sample is None:
+            res = roa_grid(
+                spec["controllers"],
+                axes=axes,
+                ranges=ranges,
+                shape=shape,
+                x0=spec["x0"],
+                seed=args.seed,
+                out=out,
+                **common,
+            )
+        else:
+            res = roa_sample(spec["controllers"], n=args.sample, ranges=ranges, seed=args.seed, out=out, **common)
+    finally:
+        close()
     if out is not None:
         model = next((c.model for n, c in spec["controllers"].items() if n == "dbsmc"), spec["params"])
         write_roa(out, res, options=out.manifest["options"], model=model)

@@ -19,6 +19,8 @@ from .common import CLIError, nonnegative_int, parse_assignments, path_arg, posi
 from .options import STATE_OPTS, add_run_options, build_run, load_config
 
 __all__ = [
+    "CONNECT_TIMEOUT_S",
+    "reach_scheduler",
     "ALL_CONTROLLERS",
     "add_sweep_options",
     "resolve_sweep",
@@ -202,6 +204,29 @@ def manifest_of(command: str, args) -> dict:
     return json.loads(json.dumps({"command": command, "dipc": __version__, "options": opts}, default=str))
 
 
+#: How long ``--scheduler tcp://HOST:PORT`` waits for the scheduler before exit 2 [s].
+CONNECT_TIMEOUT_S = 30.0
+
+
+def reach_scheduler(scheduler):
+    """``(client, close)`` for ``--scheduler tcp://HOST:PORT``: the sweeps runner's Dask client
+    (:func:`dipc.sweeps.runner.connect`), made before anything is written, so that a bad or
+    unreachable address is exit 2 with one line and no output.  Any other value (``None``,
+    ``local``): ``(None, close)`` with a ``close`` that does nothing."""
+    if not (isinstance(scheduler, str) and scheduler.startswith("tcp://")):
+        return None, lambda: None
+    from ..sweeps.runner import check_scheduler, connect
+
+    try:
+        check_scheduler(scheduler)
+        return connect(scheduler, timeout=CONNECT_TIMEOUT_S)
+    except ValueError as exc:
+        raise CLIError(str(exc).splitlines()[0]) from None
+    except OSError as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise CLIError(f"--scheduler: cannot reach the Dask scheduler {scheduler}: {msg}") from None
+
+
 def sweep_dir(command: str, args, outputs=()):
     """A checked :class:`dipc.sweeps.runner.SweepDir` for ``--out`` (None without ``--out``); with
     ``outputs`` (the file names the command writes) it is opened for them, ``summary.json`` and
@@ -231,8 +256,19 @@ def run_sweep(command: str, args, spec: dict, outputs, sweep, write, **options):
     was given; the plant, success test and run settings of ``spec`` from :func:`resolve_sweep`;
     ``--scheduler``, ``--chunk-size``, ``--no-progress``), then ``write(out, result, options=...)``.
     Returns the result and the directory (``None`` without ``--out``)."""
-    out = sweep_dir(command, args, outputs)
-    res = sweep(
+    client, close = reach_scheduler(args.scheduler)
+    try:
+        out = sweep_dir(command, args, outputs)
+        res = _sweep(sweep, spec, args, out, args.scheduler if client is None else client, options)
+    finally:
+        close()
+    if out is not None:
+        write(out, res, options=out.manifest["options"])
+    return res, out
+
+
+def _sweep(sweep, spec, args, out, scheduler, options):
+    return sweep(
         spec["controllers"],
         **options,
         out=out,
@@ -245,13 +281,10 @@ def run_sweep(command: str, args, spec: dict, outputs, sweep, write, **options):
         substeps=spec["substeps"],
         u_max=spec["u_max"],
         track_limit=spec["track_limit"],
-        scheduler=args.scheduler,
+        scheduler=scheduler,
         chunk_size=args.chunk_size,
         show_progress=not args.no_progress,
     )
-    if out is not None:
-        write(out, res, options=out.manifest["options"])
-    return res, out
 
 
 def print_out_path(out) -> None:

@@ -10,9 +10,7 @@ from pathlib import Path
 
 from .common import CLIError, nonnegative_int, parse_assignments, path_arg, positive_float, positive_int
 from .options import STATE_OPTS, add_run_options, build_run
-
-#: How long ``--scheduler tcp://HOST:PORT`` waits for the scheduler before exit 2 [s].
-CONNECT_TIMEOUT_S = 30.0
+from .sweep_options import reach_scheduler
 
 
 def register(sub) -> None:
@@ -94,22 +92,13 @@ def _check_out(out: str | None) -> Path:
 
 
 def _connect(scheduler: str):
-    """``(client, close)`` for ``--scheduler``: no client for ``local``, else the sweeps runner's
-    Dask client (:func:`dipc.sweeps.runner.connect`); a bad or unreachable address is exit 2."""
+    """``(client, close)`` for ``--scheduler``: no client for ``local``, else the sweeps' Dask client
+    (:func:`dipc.cli.sweep_options.reach_scheduler`); a bad or unreachable address is exit 2."""
     if scheduler == "local":
         return None, lambda: None
-    from ..sweeps.runner import check_scheduler, connect
-
     if not scheduler.startswith("tcp://"):
         raise CLIError(f"--scheduler must be 'local' or tcp://HOST:PORT, got {scheduler!r}")
-    try:
-        check_scheduler(scheduler)
-        return connect(scheduler, timeout=CONNECT_TIMEOUT_S)
-    except ValueError as exc:
-        raise CLIError(str(exc).splitlines()[0]) from None
-    except OSError as exc:
-        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise CLIError(f"--scheduler: cannot reach the Dask scheduler {scheduler}: {msg}") from None
+    return reach_scheduler(scheduler)
 
 
 def _command(args: argparse.Namespace) -> str:
