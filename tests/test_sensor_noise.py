@@ -55,7 +55,9 @@ def test_ziggurat_python_equals_compiled_edge_cases_included():
     fast = np.array(
         [float(v >> np.uint64(11)) * 2.0**-53 * X[int(v & np.uint64(255))] < X[int(v & np.uint64(255)) + 1] for v in r]
     )
-    assert 0.98 < fast.mean() < 1.0 and (~fast).sum() > 50  # the wedge/tail path is exercised
+    p = np.mean(X[1:257] / X[:256])  # the fast path's probability, 98.5 % (documented)
+    assert abs(p - 0.985) < 5e-4 and abs(fast.mean() - p) < 4 * math.sqrt(p * (1 - p) / n)
+    assert (~fast).sum() > 50  # the wedge/tail path is exercised
     assert py.tobytes() == compiled.tobytes()
 
 

@@ -11,7 +11,7 @@ index, never on threads or the order of runs.
 :func:`gauss` (the sensor noise) is a second, faster counter-based normal: the ziggurat method of
 Marsaglia and Tsang (2000, "The Ziggurat Method for Generating Random Variables", J. Stat. Softw.
 5(8)) with 256 layers, driven by ``r = r_j``: bits 0-7 pick the layer ``i``, bit 8 the sign and
-bits 11-63 the uniform ``u``; ``|z| = u X_i`` is accepted at once when ``|z| < X_{i+1}`` (99.3 %
+bits 11-63 the uniform ``u``; ``|z| = u X_i`` is accepted at once when ``|z| < X_{i+1}`` (98.5 %
 of draws: no libm call), otherwise by the wedge or tail test of the paper with further uniforms
 from SplitMix64 seeded with ``r`` itself (outputs 0, 1, 2, ...), so draw ``j`` still depends only
 on ``(seed, j)``.  The layer table comes from the paper's construction (:func:`ziggurat_tables`).
