@@ -12,25 +12,21 @@ import numba
 import numpy as np
 from numba import prange
 
+from .. import kernels
 from .cache import compile_inlined, jit
-from .lanes import LANES, batch_lanes
+from .lanes import LANES, batch_lanes, run_row
 from .single import run_one
 
 __all__ = ["batch_runs", "run_batch", "realistic_runs"]
 
 
 @jit(inline="always")
-def _row(a, i):
-    return a[i] if a.shape[0] > 1 else a[0]
-
-
-@jit(inline="always")
 def _row_or_none(a, i):
-    """Row ``i`` of a per-run input (:func:`_row`), or ``None`` for an absent one (``a is None``
-    is decided when numba compiles, so each case is its own code)."""
+    """Row ``i`` of a per-run input (:func:`dipc.engine.lanes.run_row`), or ``None`` for an absent
+    one (``a is None`` is decided when numba compiles, so each case is its own code)."""
     if a is None:
         return None
-    return _row(a, i)
+    return run_row(a, i)
 
 
 @jit(parallel=True)
@@ -44,24 +40,24 @@ def batch_runs(
     for ii in prange(count):
         i = np.int64(ii)
         run_one(
-            _row(kinds, i),
-            _row(cps, i),
-            _row(x0s, i),
-            _row(Ps, i),
+            run_row(kinds, i),
+            run_row(cps, i),
+            run_row(x0s, i),
+            run_row(Ps, i),
             _row_or_none(Fs, i),
             _row_or_none(rps, i),
             n,
             dt,
             substeps,
-            _row(ds, i),
-            _row(dps, i),
-            _row(seeds, i),
-            _row(u_maxs, i),
-            _row(track_limits, i),
+            run_row(ds, i),
+            run_row(dps, i),
+            run_row(seeds, i),
+            run_row(u_maxs, i),
+            run_row(track_limits, i),
             bands,
             dec,
-            _row(xs, i),
-            _row(us, i),
+            run_row(xs, i),
+            run_row(us, i),
             np.empty(0),
             np.empty((0, 6)),
             summ[i],
@@ -71,8 +67,6 @@ def batch_runs(
 
 def realistic_runs(count, Fs, rps) -> np.ndarray:
     """``(count,)`` bool: the runs whose plant has friction or whose realism is not ideal."""
-    from .. import kernels
-
     real = np.zeros(count, dtype=bool)
     if Fs is not None:
         real |= np.broadcast_to(np.any(Fs != 0.0, axis=1), (count,))

@@ -24,7 +24,7 @@ from .cache import jit
 from .noise import disturbance
 from .summaries import acc_init, acc_update, u_update, write_summary
 
-__all__ = ["LANES", "lanes_queue", "batch_lanes"]
+__all__ = ["LANES", "lanes_queue", "batch_lanes", "run_row"]
 
 #: Lanes (runs advanced together) of the summaries-only batch (:func:`run_batch` ``lanes``).
 LANES = 16
@@ -40,24 +40,24 @@ _WUA = 17  # applied force (saturated, plus disturbance)
 _WM = 18  # largest stage offset of the step (kernels.rk4_stages)
 _WLIVE = 19  # 1 while the run goes on, 0 once it has ended
 _WP = 20  # plant parameters (10)
-_WCP = 30  # packed controller (kernels.CP_MAX = 34)
-_WACC = 64  # metric accumulators of x0, phi1, phi2 (3 x 8, see acc_init)
-_WUM = 88  # u_peak, u_eff, u_tv, u_prev
-_WCODE = 92  # status code (as a float)
-_WKLAST = 93  # last sample (as a float)
-_WUMAX = 94  # saturation limit
-_WTRACK = 95  # track limit
-_WRUN = 96  # index of the lane's run (-1: the lane is idle)
-_WK = 97  # the lane's sample index k
-_WKIND = 98  # the lane's controller kind
-_WEND = 99  # 1 when the lane's run has just ended (failed, or reached its last sample)
-_WROWS = 100
-if kernels.CP_MAX != 34 or _WACC != _WCP + kernels.CP_MAX:  # _lane_packed reads 34 rows
+_WCP = 30  # packed controller (kernels.CP_MAX rows)
+_WACC = _WCP + kernels.CP_MAX  # metric accumulators of x0, phi1, phi2 (3 x 8, see acc_init)
+_WUM = _WACC + 24  # u_peak, u_eff, u_tv, u_prev
+_WCODE = _WUM + 4  # status code (as a float)
+_WKLAST = _WCODE + 1  # last sample (as a float)
+_WUMAX = _WKLAST + 1  # saturation limit
+_WTRACK = _WUMAX + 1  # track limit
+_WRUN = _WTRACK + 1  # index of the lane's run (-1: the lane is idle)
+_WK = _WRUN + 1  # the lane's sample index k
+_WKIND = _WK + 1  # the lane's controller kind
+_WEND = _WKIND + 1  # 1 when the lane's run has just ended (failed, or reached its last sample)
+_WROWS = _WEND + 1
+if kernels.CP_MAX != 34:  # _lane_packed reads 34 rows
     raise RuntimeError("dipc.engine: the lanes workspace layout does not match kernels.CP_MAX")
 
 
 @jit(inline="always")
-def _row(a, i):
+def run_row(a, i):
     """Row ``i`` of a per-run input, or its only row when shared."""
     return a[i] if a.shape[0] > 1 else a[0]
 
@@ -219,9 +219,9 @@ def _lanes_flush(WS, W):
 @jit(inline="always")
 def _lane_load(WS, j, i, kinds, cps, x0s, Ps, u_maxs, track_limits, n, L):
     """Put run ``i`` into lane ``j`` at its sample 0."""
-    x0 = _row(x0s, i)
-    P = _row(Ps, i)
-    cp = _row(cps, i)
+    x0 = run_row(x0s, i)
+    P = run_row(Ps, i)
+    cp = run_row(cps, i)
     for r in range(6):
         WS[_WX + r, j] = x0[r]
     for r in range(10):
@@ -231,12 +231,12 @@ def _lane_load(WS, j, i, kinds, cps, x0s, Ps, u_maxs, track_limits, n, L):
     WS[_WLIVE, j] = 1.0
     WS[_WRUN, j] = i
     WS[_WK, j] = 0.0
-    WS[_WKIND, j] = _row(kinds, i)
+    WS[_WKIND, j] = run_row(kinds, i)
     WS[_WEND, j] = 0.0
     WS[_WCODE, j] = 0.0
     WS[_WKLAST, j] = n
-    WS[_WUMAX, j] = _row(u_maxs, i)
-    WS[_WTRACK, j] = _row(track_limits, i)
+    WS[_WUMAX, j] = run_row(u_maxs, i)
+    WS[_WTRACK, j] = run_row(track_limits, i)
     _acc_store(WS, _WACC, j, acc_init(x0[0]))
     _acc_store(WS, _WACC + 8, j, acc_init(x0[2]))
     _acc_store(WS, _WACC + 16, j, acc_init(x0[4]))
@@ -347,7 +347,7 @@ def lanes_queue(
                     k = np.int64(WS[_WK, j])
                     if has_d:
                         ua += ds[i if ds.shape[0] > 1 else 0, k]
-                    ua += disturbance(_row(dps, i), _row(seeds, i), k, dt)
+                    ua += disturbance(run_row(dps, i), run_row(seeds, i), k, dt)
                 WS[_WUA, j] = ua
         else:
             for j in range(W):
