@@ -71,7 +71,7 @@ def one_effect(n: int = 400) -> None:
     for name, kw in cases.items():
         for ctrl in (dipc.LQR(), dipc.DBSMC()):
             t = [
-                _best(lambda lanes=lanes: simulate_batch(ctrl, x0s, t_final=5.0, seed=1, lanes=lanes, **kw))
+                _best(lambda c=ctrl, k=kw, lanes=lanes: simulate_batch(c, x0s, t_final=5.0, seed=1, lanes=lanes, **k))
                 for lanes in (dipc.engine.LANES, 1)
             ]
             print(f"  {name:17s} {ctrl.name:6s} {t[0]:.3f} s / {t[1]:.3f} s")
