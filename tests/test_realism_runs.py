@@ -66,6 +66,36 @@ def test_delay_shifts_what_the_controller_sees(d):
         assert all(run.u_cmd[i] == ctrl(0.0, run.y[i]) for i in (0, d, d + 5, run.t.size - 1))
 
 
+@pytest.mark.parametrize("every", [1, 3])
+@pytest.mark.parametrize(
+    ("t_final", "d"), [(0.5, 0), (0.5, 2), (0.5, 3), (0.003, 2), (0.003, 3), (0.001, 0), (0.001, 1)]
+)
+def test_seen_measurements_are_the_same_on_both_paths(t_final, d, every):
+    """What the controller saw (``run.y``), numpy loop against compiled run, on a grid of
+    ``record_every``, for runs that settle, that fall (the failed sample saw nothing: NaN) and that
+    are shorter than the delay (the compiled run delays the command, the numpy loop the measurement)."""
+    realism = Realism(delay=d * 1e-3, noise_std=1e-4) if d else Realism(noise_std=1e-4)
+    for x0, limit in ((X0, None), (np.array([0.0, 0.0, 0.5, 0.0, 0.5, 0.0]), 0.5)):
+        runs = [
+            dipc.simulate(
+                dipc.LQR(),
+                x0,
+                t_final=t_final,
+                realism=realism,
+                seed=2,
+                track_limit=limit,
+                backend=b,
+                record_every=every,
+            )
+            for b in ("numpy", "compiled")
+        ]
+        a, b = runs
+        _same(a, b)
+        assert a.y.shape == b.y.shape and np.array_equal(a.y, b.y, equal_nan=True)
+        if a.status != "ok":
+            assert np.all(np.isnan(b.y[-1]))
+
+
 @pytest.mark.parametrize("realism", [ALL_ON, Realism(noise_std=[1e-3, 1e-2, 1e-3, 1e-2, 1e-3, 1e-2])])
 def test_same_seed_same_noise_on_every_path(realism):
     p = dipc.DIPCParams(**FRICTION)

@@ -3,7 +3,11 @@
 It mirrors :func:`dipc.simulate.simulate`'s numpy loop line for line and calls the same kernels,
 so the two agree to rounding (tested <= 1e-12, in practice bitwise), the realism of
 :class:`dipc.Realism` (actuator lag and slew limit, sensor noise, quantisation, differenced
-velocities, delay) and the plant's friction included.
+velocities, delay) and the plant's friction included.  One difference of form: with a delay of
+``d`` periods the numpy loop holds the measurements in its ring and evaluates the law on the
+delayed one; this loop evaluates the law on each measurement as it is taken and holds the
+*command* (:func:`_sense_command`), the same number because the laws are pure functions of
+what they see.
 """
 
 from __future__ import annotations
@@ -63,22 +67,54 @@ def failure_code(x, track_limit):
 
 
 @jit(inline="always")
-def _sense_delayed(x, k, dt, rp, sseed, nb, mem, buf, nd, s1, c1, s2, c2):
-    """Measure ``x_k`` into the delay ring ``buf`` and read what the controller sees: ``(y, sin/cos
-    of its angles, the sensor's memory)`` (:func:`dipc.kernels.sense`, :func:`~dipc.kernels.delay_slots`).
-    ``nb``: the noise block (:func:`dipc.kernels.noise_block`), refilled every ``NOISE_BLOCK`` samples."""
+def _sense_command(kind, cp, x, k, dt, rp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2):
+    """Measure ``x_k``, evaluate the law on it and return ``(the command of sample max(k - d, 0),
+    the measurement y_k, the sensor's memory)``.
+
+    The delay is applied to the command, not to the measurement: the laws are pure functions of
+    what they see, so ``law(y_{k-d})`` is the same number whether ``y`` or the command waits in the
+    ring, and a command is one float where a measurement is ten (``y`` and the sines and cosines of
+    its angles, :func:`dipc.kernels.sense`).  ``cbuf``: the ring of ``nd + 1`` commands
+    (:func:`dipc.kernels.delay_slots`); ``nb``: the noise block (:func:`dipc.kernels.noise_block`),
+    refilled every ``NOISE_BLOCK`` samples."""
     b = k % kernels.NOISE_BLOCK
     if b == 0:
         kernels.noise_block(sseed, k, rp, nb)
     n = (nb[b, 0], nb[b, 1], nb[b, 2], nb[b, 3], nb[b, 4], nb[b, 5])
     y, t, mem = kernels.sense(x, k, dt, rp, n, mem, s1, c1, s2, c2)
     w, r = kernels.delay_slots(k, nd)
-    for i in range(6):
-        buf[w, i] = y[i]
-    for i in range(4):
-        buf[w, 6 + i] = t[i]
-    yd = (buf[r, 0], buf[r, 1], buf[r, 2], buf[r, 3], buf[r, 4], buf[r, 5])
-    return yd, (buf[r, 6], buf[r, 7], buf[r, 8], buf[r, 9]), mem
+    cbuf[w] = kernels.control_law_t(kind, cp, y, t[0], t[1], t[2], t[3])
+    return cbuf[r], y, mem
+
+
+@jit(inline="always")
+def _seen_row(ys, m, n, dec, on_grid, row):
+    """The row of ``ys`` of sample ``m`` (``row`` when ``on_grid``; the tail row ``n // dec + 1``
+    for the last sample off the grid), or -1 for none."""
+    if m > n:
+        return -1
+    if on_grid:
+        return row
+    if m == n and ys.shape[0] > n // dec + 1:
+        return n // dec + 1
+    return -1
+
+
+@jit(inline="always")
+def _record_seen(ys, y, k, nd, n, dec, yph, yrow):
+    """Store the measurement ``y_k`` in the rows of ``ys`` of the samples that see it: ``k + d``
+    (``yph, yrow``: its phase and row on the record grid), or ``0 .. d`` for ``k = 0``."""
+    if k == 0:
+        for m in range(min(nd, n) + 1):
+            r = _seen_row(ys, m, n, dec, m % dec == 0, m // dec)
+            if r >= 0:
+                for i in range(6):
+                    ys[r, i] = y[i]
+    else:
+        r = _seen_row(ys, k + nd, n, dec, yph == 0, yrow)
+        if r >= 0:
+            for i in range(6):
+                ys[r, i] = y[i]
 
 
 @jit()
@@ -129,7 +165,9 @@ def run_one(
         eh = rp[kernels.RL_EH]
         ef = rp[kernels.RL_EF]
         nd = np.int64(rp[kernels.RL_DELAY])
-        buf = np.empty((nd + 1, kernels.SLOT))
+        cbuf = np.empty(nd + 1)
+        yph = nd % dec  # phase and row on the record grid of sample k + d, the one that sees y_k
+        yrow = nd // dec
         nb = np.empty((kernels.NOISE_BLOCK, 6))
         mem = kernels.sense_init(x)
         sseed = kernels.sensor_seed(seed)
@@ -175,14 +213,18 @@ def run_one(
             uc = kernels.control_law_t(kind, cp, x, s1, c1, s2, c2)
         else:
             if sens:  # the controller sees the measurement of sample max(k - d, 0)
-                yd, td, mem = _sense_delayed(x, k, dt, rp, sseed, nb, mem, buf, nd, s1, c1, s2, c2)
-                uc = kernels.control_law_t(kind, cp, yd, td[0], td[1], td[2], td[3])
+                uc, y, mem = _sense_command(kind, cp, x, k, dt, rp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2)
+                if rec_y:
+                    _record_seen(ys, y, k, nd, n, dec, yph, yrow)
+                yph += 1
+                if yph == dec:
+                    yph = 0
+                    yrow += 1
             else:
-                yd = x
                 uc = kernels.control_law_t(kind, cp, x, s1, c1, s2, c2)
-            if rec_y and grid:
-                for i in range(6):
-                    ys[r, i] = yd[i]
+                if rec_y and grid:
+                    for i in range(6):
+                        ys[r, i] = x[i]
         ua = kernels.saturate(uc, u_max)
         if act:  # the force lags the (saturated) command; the disturbance adds to the applied force
             ucmd = ua
@@ -224,14 +266,14 @@ def run_one(
         else:
             if sens:
                 s1, c1, s2, c2 = math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4])
-                yd, td, mem = _sense_delayed(x, n, dt, rp, sseed, nb, mem, buf, nd, s1, c1, s2, c2)
-                uc = kernels.control_law_t(kind, cp, yd, td[0], td[1], td[2], td[3])
+                uc, y, mem = _sense_command(kind, cp, x, n, dt, rp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2)
+                if rec_y:
+                    _record_seen(ys, y, n, nd, n, dec, yph, yrow)
             else:
-                yd = x
-                uc = kernels.control_law(kind, cp, yd)
-            if rec_y and n % dec == 0:
-                for i in range(6):
-                    ys[n // dec, i] = yd[i]
+                uc = kernels.control_law(kind, cp, x)
+                if rec_y and n % dec == 0:
+                    for i in range(6):
+                        ys[n // dec, i] = x[i]
         ua = kernels.saturate(uc, u_max)
         if act:
             ua = u_state
@@ -255,8 +297,12 @@ def run_one(
     if rec_uc:
         for r in range(first_unset, ucs.shape[0]):
             ucs[r] = np.nan
-    if rec_y:
-        for r in range(first_unset, ys.shape[0]):
+    if rec_y:  # written up to the last sample's row (its tail row included); none at a failed sample
+        if code == 0:
+            y_unset = n // dec + 1 + (n % dec != 0)
+        else:
+            y_unset = k_last // dec + (k_last % dec != 0)
+        for r in range(y_unset, ys.shape[0]):
             for i in range(6):
                 ys[r, i] = np.nan
     # ---- a tail row (the caller allocated one more than n // dec + 1): the last sample, when off the grid

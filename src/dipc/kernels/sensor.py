@@ -21,8 +21,8 @@ Along with ``y`` the sensor gives the sines and cosines of the measured angles, 
 model-based laws need: from those of the true angles by a short series in the offset
 (:func:`shift_sincos_small`; the measured angle is the true one plus noise and rounding), by libm
 where the offset reaches :data:`MEASURED_OFFSET_MAX`.  They equal libm's to rounding, and
-the delay buffer holds them with ``y`` (:data:`SLOT`), so a period calls no libm function for
-what the controller sees.
+the numpy loop's delay buffer holds them with ``y`` (:data:`SLOT`; the compiled run evaluates the
+law at once and holds the command), so a period calls no libm function for what the controller sees.
 """
 
 from __future__ import annotations
