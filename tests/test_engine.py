@@ -242,3 +242,42 @@ def test_edit_of_kernels_invalidates_compiled_cache(tmp_path):
     err1, key1 = probe()
     assert key1 != key0
     assert err1 == 0.0  # recompiled from the edited kernels: still equal to the (edited) numpy path
+
+
+def test_compile_inlined_type_keys_determine_the_numba_types():
+    """compile_inlined's fast path: arguments with the same cheap key have the same numba type
+    (layouts, read-only, dtypes, an int beyond int64, scalars, a tuple)."""
+    import numba
+
+    from dipc.engine.cache import _type_key
+
+    a = np.zeros((4, 6))
+    ro = np.zeros(3)
+    ro.flags.writeable = False
+    samples = [
+        a, np.zeros((2, 6)), a[:, 1], a.T, np.asfortranarray(a), a[::2], np.zeros(3), ro, np.zeros(3, np.float32),
+        np.zeros(3, np.int64), 1.5, 3, 2**63, True, None, np.uint64(7), np.float64(2.0),
+        np.int32(1), (1.0, 2.0),
+    ]  # fmt: skip
+    by_key = {}
+    for s in samples:
+        by_key.setdefault(_type_key(s), set()).add(numba.typeof(s))
+    assert all(len(types) == 1 for types in by_key.values())  # so different types, different keys
+    assert len(by_key) >= 12
+
+
+def test_compile_inlined_fast_path_returns_the_compiled_signature():
+    import numba
+
+    @numba.njit
+    def total(a, k):
+        return a.sum() * k
+
+    c = np.arange(6.0)
+    strided = np.arange(12.0)[::2]
+    s1 = engine.compile_inlined(total, (c, 2))
+    assert engine.compile_inlined(total, (c + 1.0, 5)) is s1  # seen: the fast path
+    s2 = engine.compile_inlined(total, (strided, 2))
+    assert s1 != s2 and {s1, s2} <= set(total.overloads)
+    assert s2 == (numba.typeof(strided), numba.typeof(2)) and total(strided, 2) == 60.0
+    assert engine.compile_inlined(total, (c, 2**63)) not in (s1, s2)  # a uint64

@@ -31,6 +31,7 @@ import warnings
 from pathlib import Path
 
 import numba
+import numpy as np
 
 __all__ = [
     "CACHED_SOURCES",
@@ -143,28 +144,59 @@ def _default_inline_threshold() -> int:
     return 250 if int(numba.config.OPT) > 2 else 225
 
 
+def _type_key(a):
+    """A cheap stand-in for ``numba.typeof(a)`` that determines it: for an array its dtype, number
+    of dimensions, layout, writeability and alignment (what numba's ``Array`` type holds; reading
+    them is ~25x faster than ``numba.typeof``), for an ``int`` whether it fits in int64 (numba types
+    larger ones as uint64), for ``float``, ``bool``, ``None`` and numpy's number scalars the Python
+    type; anything else is its numba type."""
+    t = type(a)
+    if t is np.ndarray:
+        f = a.flags
+        return (a.dtype, a.ndim, f.c_contiguous, f.f_contiguous, f.writeable, f.aligned)
+    if t is int:
+        return (int, -(2**63) <= a < 2**63)
+    if t in _PLAIN_TYPES or isinstance(a, (np.number, np.bool_)):
+        return t
+    return numba.typeof(a)
+
+
+#: Types whose numba type is fixed by the Python type alone.
+_PLAIN_TYPES = (float, bool, type(None))
+
+
 def compile_inlined(dispatcher, args):
     """Compile (or load from the cache) ``dispatcher`` for the types of ``args`` with LLVM's
     inlining threshold raised to :data:`INLINE_THRESHOLD`; returns the signature.
 
     The option is process-wide, so it is set only for this compilation, under numba's compiler
-    lock, and reset to LLVM's default for numba's optimisation level after.
+    lock, and reset to LLVM's default for numba's optimisation level after.  A call whose argument
+    types were seen before returns at once (:func:`_type_key`: ``numba.typeof`` costs about 5 us
+    per array, some 60 us of a 1 ms run's call).
     """
     if not hasattr(dispatcher, "overloads"):  # NUMBA_DISABLE_JIT=1: a plain Python function
         return None
-    sig = tuple(numba.typeof(a) for a in args)
-    if sig in dispatcher.overloads:
+    key = (dispatcher, tuple(_type_key(a) for a in args))
+    sig = _SEEN.get(key)
+    if sig is not None and sig in dispatcher.overloads:
         return sig
-    import llvmlite.binding as llvm
-    from numba.core.compiler_lock import global_compiler_lock
+    sig = tuple(numba.typeof(a) for a in args)
+    if sig not in dispatcher.overloads:
+        import llvmlite.binding as llvm
+        from numba.core.compiler_lock import global_compiler_lock
 
-    with global_compiler_lock:
-        llvm.set_option("dipc", f"-inline-threshold={INLINE_THRESHOLD}")
-        try:
-            dispatcher.compile(sig)
-        finally:
-            llvm.set_option("dipc", f"-inline-threshold={_default_inline_threshold()}")
+        with global_compiler_lock:
+            llvm.set_option("dipc", f"-inline-threshold={INLINE_THRESHOLD}")
+            try:
+                dispatcher.compile(sig)
+            finally:
+                llvm.set_option("dipc", f"-inline-threshold={_default_inline_threshold()}")
+    _SEEN[key] = sig
     return sig
+
+
+#: ``(dispatcher, argument type keys) -> signature`` of the calls :func:`compile_inlined` has seen.
+_SEEN: dict = {}
 
 
 def cache_info() -> dict:

@@ -88,33 +88,18 @@ def _sense_command(kind, cp, x, k, dt, rp, sseed, nb, mem, cbuf, nd, s1, c1, s2,
 
 
 @jit(inline="always")
-def _seen_row(ys, m, n, dec, on_grid, row):
-    """The row of ``ys`` of sample ``m`` (``row`` when ``on_grid``; the tail row ``n // dec + 1``
-    for the last sample off the grid), or -1 for none."""
-    if m > n:
-        return -1
-    if on_grid:
-        return row
-    if m == n and ys.shape[0] > n // dec + 1:
-        return n // dec + 1
-    return -1
-
-
-@jit(inline="always")
-def _record_seen(ys, y, k, nd, n, dec, yph, yrow):
-    """Store the measurement ``y_k`` in the rows of ``ys`` of the samples that see it: ``k + d``
-    (``yph, yrow``: its phase and row on the record grid), or ``0 .. d`` for ``k = 0``."""
-    if k == 0:
-        for m in range(min(nd, n) + 1):
-            r = _seen_row(ys, m, n, dec, m % dec == 0, m // dec)
-            if r >= 0:
-                for i in range(6):
-                    ys[r, i] = y[i]
-    else:
-        r = _seen_row(ys, k + nd, n, dec, yph == 0, yrow)
-        if r >= 0:
-            for i in range(6):
-                ys[r, i] = y[i]
+def _record_first(ys, y, nd, n, dec):
+    """Store ``y_0`` in the rows of ``ys`` of the samples ``0 .. min(d, n)``, which all see it (the
+    last sample ``n`` off the grid has the tail row ``n // dec + 1``)."""
+    for m in range(min(nd, n) + 1):
+        if m % dec == 0:
+            row = m // dec
+        elif m == n and ys.shape[0] > n // dec + 1:
+            row = n // dec + 1
+        else:
+            continue
+        for i in range(6):
+            ys[row, i] = y[i]
 
 
 @jit()
@@ -168,6 +153,8 @@ def run_one(
         cbuf = np.empty(nd + 1)
         yph = nd % dec  # phase and row on the record grid of sample k + d, the one that sees y_k
         yrow = nd // dec
+        # the sample whose measurement the last sample n, when off the grid, sees (its tail row)
+        k_tail = n - nd if n % dec != 0 and n - nd > 0 and ys.shape[0] > n // dec + 1 else -1
         nb = np.empty((kernels.NOISE_BLOCK, 6))
         mem = kernels.sense_init(x)
         sseed = kernels.sensor_seed(seed)
@@ -214,8 +201,15 @@ def run_one(
         else:
             if sens:  # the controller sees the measurement of sample max(k - d, 0)
                 uc, y, mem = _sense_command(kind, cp, x, k, dt, rp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2)
-                if rec_y:
-                    _record_seen(ys, y, k, nd, n, dec, yph, yrow)
+                if rec_y:  # y_k is seen at sample k + d: its row on the grid (yph, yrow), or the tail row
+                    if k == 0:
+                        _record_first(ys, y, nd, n, dec)
+                    elif yph == 0 and k + nd <= n:
+                        for i in range(6):
+                            ys[yrow, i] = y[i]
+                    elif k == k_tail:
+                        for i in range(6):
+                            ys[yrow + 1, i] = y[i]
                 yph += 1
                 if yph == dec:
                     yph = 0
@@ -268,7 +262,14 @@ def run_one(
                 s1, c1, s2, c2 = math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4])
                 uc, y, mem = _sense_command(kind, cp, x, n, dt, rp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2)
                 if rec_y:
-                    _record_seen(ys, y, n, nd, n, dec, yph, yrow)
+                    if n == 0:
+                        _record_first(ys, y, nd, n, dec)
+                    elif yph == 0 and nd == 0:
+                        for i in range(6):
+                            ys[yrow, i] = y[i]
+                    elif n == k_tail:
+                        for i in range(6):
+                            ys[yrow + 1, i] = y[i]
             else:
                 uc = kernels.control_law(kind, cp, x)
                 if rec_y and n % dec == 0:
