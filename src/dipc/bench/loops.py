@@ -243,12 +243,14 @@ def _time_realistic(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) ->
 
     plant = loop.plant.replace(**REALISTIC_FRICTION)
     real = realistic()
-    out = {}
 
     def run_real():
-        out["r"] = engine.simulate_one(loop.ctrl, loop.x0, plant, loop.n, DT, 1, loop.zeros, None, None, real, 1)
+        return engine.simulate_one(loop.ctrl, loop.x0, plant, loop.n, DT, 1, loop.zeros, None, None, real, 1)[0]
 
-    run_real()  # compile / load
+    # compile / load, and the trajectory of the deviation column; the timed runs drop their result
+    # at once, as the ideal row's do (holding it while the next run allocates made the allocator
+    # hand out fresh pages: 100-200 page faults per run, about 10 ns per step)
+    xs_real = run_real()
     per = max(1, s.compiled_repeats // 5)
     t_real, t_ideal = [], []
     for i in range(10):
@@ -256,7 +258,7 @@ def _time_realistic(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) ->
         t_real.append(median_time(run_real, per))
         t_ideal.append(median_time(loop.simulate_compiled, per))
     tr, ti = statistics.median(t_real), statistics.median(t_ideal)
-    rep.rows.append(Timing(REALISTIC_ROW, tr, 10 * per, loop.deviation(out["r"][0])))
+    rep.rows.append(Timing(REALISTIC_ROW, tr, 10 * per, loop.deviation(xs_real)))
     rep.realistic_ratio = tr / ti
 
 
