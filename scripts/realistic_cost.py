@@ -4,11 +4,15 @@ at a time (docs/performance.md, "Realism (friction, actuator, sensor) and speed"
 Each variant is the DB-SMC run of ``dipc bench`` (paper's initial state, 10 s at 1 kHz) through
 ``dipc.engine.simulate_one``; the time is the smallest CPU time (``time.thread_time``) of 36 runs
 per variant, the variants interleaved, so that other processes on a shared machine disturb the
-comparison as little as possible.  Run: ``PYTHONPATH=src python scripts/realistic_cost.py``.
+comparison as little as possible.  Then two measurements of how the row is timed: the cost of one
+call apart from its steps (a 2-step run, smallest wall time of 300), and the minor page faults per
+run when the previous run's result is still held while the next one allocates its arrays, against
+dropping it at once (``resource.getrusage``).  Run: ``PYTHONPATH=src python scripts/realistic_cost.py``.
 """
 
 from __future__ import annotations
 
+import resource
 import time
 
 import numpy as np
@@ -57,7 +61,39 @@ def main() -> int:
     print(f"{'variant':36s} {'ns/step':>8s} {'x ideal':>8s}")
     for name, t in best.items():
         print(f"{name:36s} {t / N * 1e9:8.1f} {t / base:8.2f}")
+    print()
+    call_costs(ctrl, x0, cases)
+    print()
+    page_faults(cases)
     return 0
+
+
+def call_costs(ctrl, x0, cases) -> None:
+    """The time of a call of a 2-step run: what a call costs apart from its steps."""
+    d = np.zeros(2)
+    for name in ("ideal", "all (the bench row)"):
+        p, r = cases[name]
+        best = float("inf")
+        for _ in range(300):
+            t = time.perf_counter()
+            engine.simulate_one(ctrl, x0, p, 2, DT, 1, d, None, None, r, 1)
+            best = min(best, time.perf_counter() - t)
+        print(f"call of a 2-step run, {name}: {best * 1e6:.1f} us")
+
+
+def page_faults(cases) -> None:
+    """Minor page faults per run of the bench row, the previous result held or dropped."""
+    p, r = cases["all (the bench row)"]
+    for hold in (True, False):
+        kept, faults = None, []
+        for _ in range(12):
+            f0 = resource.getrusage(resource.RUSAGE_THREAD).ru_minflt
+            out = engine.simulate_one(dipc.DBSMC(), paper_x0(), p, N, DT, 1, np.zeros(N), None, None, r, 1)
+            faults.append(resource.getrusage(resource.RUSAGE_THREAD).ru_minflt - f0)
+            kept = out if hold else None
+            del out
+        print(f"page faults per run, previous result {'held' if hold else 'dropped'}: {faults[2:]}")
+        del kept
 
 
 if __name__ == "__main__":
