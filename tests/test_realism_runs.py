@@ -255,3 +255,56 @@ def test_realistic_runs_split():
     assert realistic_runs(4, Fs, rps).tolist() == [False, True, True, True]
     assert realistic_runs(4, None, None).tolist() == [False] * 4
     assert realistic_runs(3, Fs[:1], None).tolist() == [False] * 3  # a shared frictionless plant
+
+
+def _random_realism(rng) -> dict:
+    kw = {}
+    if rng.random() < 0.5:
+        kw["tau_u"] = float(rng.choice([0.002, 0.01]))
+    if rng.random() < 0.3:
+        kw["du_max"] = float(rng.choice([50.0, 2000.0]))
+    if rng.random() < 0.5:
+        kw["delay"] = float(rng.integers(1, 5)) * 1e-3
+    if rng.random() < 0.5:
+        kw["noise_std"] = float(rng.choice([1e-4, 1e-3]))
+    if rng.random() < 0.3:
+        kw["quant_x0"] = 1e-4
+    if rng.random() < 0.3:
+        kw["quant_phi"] = 2 * np.pi / 4096
+    if rng.random() < 0.4:
+        kw["velocity"] = "diff"
+        if rng.random() < 0.5:
+            kw["velocity_cutoff"] = 50.0
+    return kw
+
+
+def test_random_configurations_agree_on_every_path():
+    """Random mixes of every effect, plant friction, saturation, track limit, record grid and
+    controller (settling and falling runs): the numpy loop, the compiled run and the batch give the
+    same trajectories, forces, commands, measurements and status bit for bit."""
+    rng = np.random.default_rng(0)
+    runs = []
+    for trial in range(24):
+        ctrl = (dipc.LQR(), dipc.DBSMC(), dipc.SMC())[trial % 3]
+        x0 = np.array([0.0, 0.0, rng.uniform(-0.4, 0.4), 0.0, rng.uniform(-0.4, 0.4), 0.0])
+        p = dipc.DIPCParams(b0=float(rng.choice([0.0, 0.5])), cf0=float(rng.choice([0.0, 0.3])), b2=0.002)
+        kw = dict(
+            t_final=float(rng.choice([0.05, 0.5])),
+            realism=Realism(**_random_realism(rng)),
+            seed=int(rng.integers(100)),
+            params=p,
+            u_max=float(rng.choice([20.0, 1e9])),
+            track_limit=float(rng.choice([0.3, 5.0])),
+        )
+        every = int(rng.choice([1, 2, 7]))
+        a, b = (dipc.simulate(ctrl, x0, backend=be, record_every=every, **kw) for be in ("numpy", "compiled"))
+        _same(a, b)
+        assert a.t.tobytes() == b.t.tobytes()
+        assert (a.y is None) == (b.y is None) and (a.y is None or np.array_equal(a.y, b.y, equal_nan=True))
+        runs.append((ctrl, x0, kw, b))
+    assert {r[3].status for r in runs} >= {"ok", "fell"}
+    for ctrl, x0, kw, single in runs[:12]:
+        seed = kw.pop("seed")
+        batch = simulate_batch(ctrl, x0[None, :], seeds=np.array([seed], dtype=np.uint64), **kw)
+        assert batch.x_final[0].tobytes() == single.x[-1].tobytes()
+        assert batch.status[0] == single.status
