@@ -48,6 +48,7 @@ def test_run_bench_rows_agree_with_the_reference():
     assert rep.lanes_speedup() == pytest.approx(rep.row(LANES_ONE).seconds / rep.row("compiled-batch").seconds)
     assert [m for m, _ in rep.speedups("compiled")] == ["solve_ivp", "numpy", "compiled-batch"]
     assert rep.realistic_ratio > 0 and rep.row("compiled-realistic").deviation > 0  # the realism changes the run
+    assert len(rep.realistic_pairs) == 10 and min(rep.realistic_pairs) <= rep.realistic_ratio <= max(rep.realistic_pairs)
     assert [c.controller for c in rep.laws] == ["dbsmc", "lqr", "smc", "none"]
     assert all(c.compiled_s > 0 and c.python_s > 0 for c in rep.laws)
 
@@ -60,3 +61,11 @@ def test_skip_names_the_study_rows():
     assert rep.rows == [] and [r.method for r in rep.extra] == ["tune lqr itae (50 scenarios)"]
     rep = run_bench(BenchSettings(**{**s.__dict__, "skip": frozenset(METHODS) | {"roa", "tune"}}))
     assert rep.extra == [] and rep.tune is None
+
+
+def test_realistic_pair_spread_flags_a_busy_machine():
+    from dipc.cli.bench import _pair_spread
+
+    assert _pair_spread([]) == ""
+    assert _pair_spread([1.60, 1.62, 1.65]) == "; pairs 1.60-1.65x"
+    assert "busy machine, rerun" in _pair_spread([1.55, 1.62, 1.90])

@@ -260,6 +260,7 @@ def _time_realistic(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) ->
     tr, ti = statistics.median(t_real), statistics.median(t_ideal)
     rep.rows.append(Timing(REALISTIC_ROW, tr, 10 * per, loop.deviation(xs_real)))
     rep.realistic_ratio = tr / ti
+    rep.realistic_pairs = [a / b for a, b in zip(t_real, t_ideal, strict=True)]
 
 
 def _time_batch(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:

@@ -146,6 +146,8 @@ class BenchReport:
     laws: list[LawCost] = field(default_factory=list)
     lanes: int = 0
     realistic_ratio: float | None = None
+    #: The realistic / ideal ratio of each alternating pair (their spread shows a busy machine).
+    realistic_pairs: list[float] = field(default_factory=list)
     numba_version: str = ""
     threads: int = 0
     long_run: LongRun | None = None

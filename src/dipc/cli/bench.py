@@ -133,6 +133,7 @@ def print_ratios(rep) -> None:
         print(
             f"compiled-realistic (friction, actuator lag, delay, sensor noise, differenced velocities): "
             f"{rep.realistic_ratio:.2f}x the ideal compiled step (alternating; target <= 1.5x)"
+            + _pair_spread(rep.realistic_pairs)
         )
     for fast in ("compiled", "compiled-batch"):
         ratios = rep.speedups(fast)
@@ -184,3 +185,16 @@ def run(args: argparse.Namespace) -> int:
         atomic_write(args.json, lambda fh: fh.write(text))
         log(f"wrote {args.json}")
     return 0
+
+
+#: Spread of the realistic row's pair ratios beyond which the bench says the machine was busy.
+BUSY_SPREAD = 1.2
+
+
+def _pair_spread(pairs: list[float]) -> str:
+    """``"; pairs LO-HIx"``, with a note to rerun when the pairs differ by more than :data:`BUSY_SPREAD`."""
+    if not pairs:
+        return ""
+    lo, hi = min(pairs), max(pairs)
+    busy = hi / lo > BUSY_SPREAD
+    return f"; pairs {lo:.2f}-{hi:.2f}x" + (" (they differ by more than 20 %: a busy machine, rerun)" if busy else "")
