@@ -48,7 +48,9 @@ def test_run_bench_rows_agree_with_the_reference():
     assert rep.lanes_speedup() == pytest.approx(rep.row(LANES_ONE).seconds / rep.row("compiled-batch").seconds)
     assert [m for m, _ in rep.speedups("compiled")] == ["solve_ivp", "numpy", "compiled-batch"]
     assert rep.realistic_ratio > 0 and rep.row("compiled-realistic").deviation > 0  # the realism changes the run
-    assert len(rep.realistic_pairs) == 10 and min(rep.realistic_pairs) <= rep.realistic_ratio <= max(rep.realistic_pairs)
+    assert len(rep.realistic_pairs) == 10 and min(rep.realistic_pairs) <= rep.realistic_ratio <= max(
+        rep.realistic_pairs
+    )
     assert [c.controller for c in rep.laws] == ["dbsmc", "lqr", "smc", "none"]
     assert all(c.compiled_s > 0 and c.python_s > 0 for c in rep.laws)
 
