@@ -38,6 +38,8 @@ def variants() -> dict[str, tuple[dipc.DIPCParams, dipc.Realism | None]]:
         "all but the noise": (fr, r.replace(noise_std=0.0)),
         "all but differenced velocities": (fr, r.replace(velocity="true", velocity_cutoff=None)),
         "all but the sensor (friction, lag)": (fr, dipc.Realism(tau_u=r.tau_u)),
+        "all, viscous friction only": (fr.replace(cf0=0.0, cf1=0.0, cf2=0.0), r),
+        "all, Coulomb on the cart only": (fr.replace(cf1=0.0, cf2=0.0), r),
     }
 
 

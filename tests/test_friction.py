@@ -139,3 +139,27 @@ def test_friction_stiffness_in_documented_range(params, rng):
         lam = np.max(np.abs(sl.eigvals(friction_slope(p), dipc.mass_matrix(a, b, params))))
         worst = max(worst, lam * 1e-3)
     assert 1.0 < worst <= 1.2
+
+
+def test_zero_coulomb_terms_are_skipped_without_changing_a_bit():
+    """friction_torques skips a Coulomb term whose coefficient is 0; the sums are bit for bit those
+    with the term added (a signed zero), for rates of both signs, zero and -0.0, and in the engine."""
+    from dipc.kernels.friction import coulomb, friction_torques
+    from dipc.params import COULOMB_V0, COULOMB_W
+
+    rng = np.random.default_rng(4)
+    rates = list(rng.normal(0, 0.05, 40)) + [0.0, -0.0, 1e-300, -1e-300]
+    for b in (0.0, 0.5):
+        F = (b, b / 100, b / 100, 0.0, 0.0, 0.0)
+        for v0, w1, w2 in zip(rates, rates[::-1], rng.permutation(rates)):
+            w = w2 - w1
+            full = (
+                F[0] * v0 + coulomb(F[3], v0, COULOMB_V0),
+                F[1] * w1 + coulomb(F[4], w1, COULOMB_W),
+                F[2] * w + coulomb(F[5], w, COULOMB_W),
+            )
+            assert np.array(friction_torques(v0, w1, w2, F)).tobytes() == np.array(full).tobytes()
+    p = dipc.DIPCParams(b0=0.5, b1=0.002, b2=0.002)
+    x0 = np.array([0.0, 0.0, 0.2, 0.0, 0.1, 0.0])
+    a, c = (dipc.simulate(dipc.DBSMC(), x0, params=p, t_final=1.0, backend=be) for be in ("numpy", "compiled"))
+    assert a.x.tobytes() == c.x.tobytes()

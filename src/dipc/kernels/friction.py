@@ -11,7 +11,8 @@ link 1; the cart does not rotate) on ``phi1_dot``, joint 2 (link 1 to link 2) on
 Coulomb friction is regularised as ``cf v / sqrt(v^2 + v_s^2)`` (smooth, odd, slope ``cf / v_s``
 at rest, ``0.995 cf`` at ``|v| = 10 v_s``), with ``v_s`` = :data:`dipc.params.COULOMB_V0` for the
 cart and :data:`dipc.params.COULOMB_W` for the joints.  A square root and a division, not
-``tanh``: no libm call, so the batch engine's lanes still vectorise the RK4 step.
+``tanh``: no libm call.  A Coulomb term whose coefficient is 0 is skipped, which leaves every sum
+bit for bit as it is (tested), so a viscous-only plant costs no square roots.
 """
 
 from __future__ import annotations
@@ -36,9 +37,17 @@ def friction_torques(v0, w1, w2, F):
     """``(F0, T1, T2)``: the friction of the cart [N] and of joints 1 and 2 [N m], each with the
     sign of its own relative rate (``x0_dot``, ``phi1_dot``, ``phi2_dot - phi1_dot``)."""
     w = w2 - w1
-    F0 = F[0] * v0 + coulomb(F[3], v0, COULOMB_V0)
-    T1 = F[1] * w1 + coulomb(F[4], w1, COULOMB_W)
-    T2 = F[2] * w + coulomb(F[5], w, COULOMB_W)
+    F0 = F[0] * v0
+    T1 = F[1] * w1
+    T2 = F[2] * w
+    # a Coulomb term with a zero coefficient is skipped (it would add 0 * v / sqrt(...), a signed
+    # zero, which leaves the sum as it is): viscous-only plants save the square roots and divisions
+    if F[3] != 0.0:
+        F0 += coulomb(F[3], v0, COULOMB_V0)
+    if F[4] != 0.0:
+        T1 += coulomb(F[4], w1, COULOMB_W)
+    if F[5] != 0.0:
+        T2 += coulomb(F[5], w, COULOMB_W)
     return F0, T1, T2
 
 
