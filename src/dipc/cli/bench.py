@@ -197,4 +197,5 @@ def _pair_spread(pairs: list[float]) -> str:
         return ""
     lo, hi = min(pairs), max(pairs)
     busy = hi / lo > BUSY_SPREAD
-    return f"; pairs {lo:.2f}-{hi:.2f}x" + (" (they differ by more than 20 %: a busy machine, rerun)" if busy else "")
+    note = f" (they differ by more than {100 * (BUSY_SPREAD - 1):.0f} %: a busy machine, rerun)" if busy else ""
+    return f"; pairs {lo:.2f}-{hi:.2f}x" + note

@@ -144,6 +144,13 @@ def _default_inline_threshold() -> int:
     return 250 if int(numba.config.OPT) > 2 else 225
 
 
+#: Types whose numba type is fixed by the Python type alone.
+_PLAIN_TYPES = (float, bool, type(None))
+
+#: ``(dispatcher, argument type keys) -> signature`` of the calls :func:`compile_inlined` has seen.
+_SEEN: dict = {}
+
+
 def _type_key(a):
     """A cheap stand-in for ``numba.typeof(a)`` that determines it: for an array its dtype, number
     of dimensions, layout, writeability and alignment (what numba's ``Array`` type holds; reading
@@ -159,10 +166,6 @@ def _type_key(a):
     if t in _PLAIN_TYPES or isinstance(a, (np.number, np.bool_)):
         return t
     return numba.typeof(a)
-
-
-#: Types whose numba type is fixed by the Python type alone.
-_PLAIN_TYPES = (float, bool, type(None))
 
 
 def compile_inlined(dispatcher, args):
@@ -193,10 +196,6 @@ def compile_inlined(dispatcher, args):
                 llvm.set_option("dipc", f"-inline-threshold={_default_inline_threshold()}")
     _SEEN[key] = sig
     return sig
-
-
-#: ``(dispatcher, argument type keys) -> signature`` of the calls :func:`compile_inlined` has seen.
-_SEEN: dict = {}
 
 
 def cache_info() -> dict:

@@ -102,6 +102,21 @@ def _record_first(ys, y, nd, n, dec):
             ys[row, i] = y[i]
 
 
+@jit(inline="always")
+def _record_seen(ys, y, k, nd, n, dec, yph, yrow, k_tail):
+    """Store the measurement ``y_k`` in the row of ``ys`` of the sample ``k + d`` that sees it:
+    ``yrow`` when on the record grid (``yph == 0``), the tail row ``yrow + 1`` when it is the last
+    sample off the grid (``k == k_tail``), the rows of ``0 .. d`` for ``k = 0``."""
+    if k == 0:
+        _record_first(ys, y, nd, n, dec)
+    elif yph == 0 and k + nd <= n:
+        for i in range(6):
+            ys[yrow, i] = y[i]
+    elif k == k_tail:
+        for i in range(6):
+            ys[yrow + 1, i] = y[i]
+
+
 @jit()
 def run_one(
     kind, cp, x0, P, F, rp, n, dt, substeps, d_row, dp, seed, u_max, track_limit, bands, dec, xs, us, ucs, ys, summ
@@ -201,15 +216,8 @@ def run_one(
         else:
             if sens:  # the controller sees the measurement of sample max(k - d, 0)
                 uc, y, mem = _sense_command(kind, cp, x, k, dt, rp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2)
-                if rec_y:  # y_k is seen at sample k + d: its row on the grid (yph, yrow), or the tail row
-                    if k == 0:
-                        _record_first(ys, y, nd, n, dec)
-                    elif yph == 0 and k + nd <= n:
-                        for i in range(6):
-                            ys[yrow, i] = y[i]
-                    elif k == k_tail:
-                        for i in range(6):
-                            ys[yrow + 1, i] = y[i]
+                if rec_y:
+                    _record_seen(ys, y, k, nd, n, dec, yph, yrow, k_tail)
                 yph += 1
                 if yph == dec:
                     yph = 0
@@ -262,14 +270,7 @@ def run_one(
                 s1, c1, s2, c2 = math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4])
                 uc, y, mem = _sense_command(kind, cp, x, n, dt, rp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2)
                 if rec_y:
-                    if n == 0:
-                        _record_first(ys, y, nd, n, dec)
-                    elif yph == 0 and nd == 0:
-                        for i in range(6):
-                            ys[yrow, i] = y[i]
-                    elif n == k_tail:
-                        for i in range(6):
-                            ys[yrow + 1, i] = y[i]
+                    _record_seen(ys, y, n, nd, n, dec, yph, yrow, k_tail)
             else:
                 uc = kernels.control_law(kind, cp, x)
                 if rec_y and n % dec == 0:
