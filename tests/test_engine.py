@@ -281,3 +281,35 @@ def test_compile_inlined_fast_path_returns_the_compiled_signature():
     assert s1 != s2 and {s1, s2} <= set(total.overloads)
     assert s2 == (numba.typeof(strided), numba.typeof(2)) and total(strided, 2) == 60.0
     assert engine.compile_inlined(total, (c, 2**63)) not in (s1, s2)  # a uint64
+
+
+_INLINE_PROBE = """
+import re, sys
+import numba, numpy as np, dipc
+from dipc import engine
+fn = engine.rk4_step if sys.argv[1] == "engine" else numba.njit(engine.rk4_step.py_func)
+fn(np.array([0.0, 0.0, 0.1, 0.0, 0.05, 0.0]), 0.0, dipc.DIPCParams().as_array(), 1e-3, np.empty(6))
+asm = fn.inspect_asm(fn.signatures[0])
+print(" ".join(sorted(set(re.findall(r"movabsq\\s+\\$_ZN4dipc\\d+(\\w+?)B\\d", asm)))))
+"""
+
+
+@pytest.mark.parametrize("how", ["engine", "plain"])
+def test_a_direct_call_of_an_engine_function_compiles_inlined(tmp_path, how):
+    """Every compilation of an engine function raises LLVM's inlining threshold (cache.with_inlining),
+    a plain call from Python included: its machine code calls no kernel.  Numba's cache keeps one
+    entry per signature whatever the threshold, so a direct call compiled at the default was loaded
+    by every later run of that signature.  The control (``plain``: the same function through a plain
+    ``numba.njit``) keeps the RK4 stages and the derivative as calls.  Fresh processes and caches,
+    since a kernel compiled once in a process stays as it was compiled."""
+    env = {**os.environ, "DIPC_CACHE_DIR": str(tmp_path / "cache")}
+    env.pop("NUMBA_CACHE_DIR", None)
+    out = subprocess.run(
+        [sys.executable, "-c", _INLINE_PROBE, how], env=env, capture_output=True, text=True, check=True
+    )
+    called = set(out.stdout.split())
+    kernel_calls = {c for c in called if c.startswith("kernels")}
+    if how == "engine":
+        assert kernel_calls == set(), called
+    else:
+        assert {"kernels10integrator11rk4_stages3", "kernels7physics12derivative_t"} <= kernel_calls, called

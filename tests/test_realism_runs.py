@@ -49,8 +49,10 @@ def test_pipeline_with_every_effect_zero_is_the_ideal_run():
     kind, cp = engine.controller_spec(ctrl)
     xs, us, ucs, ys = np.empty((n + 1, 6)), np.empty(n + 1), np.empty(n + 1), np.empty((n + 1, 6))
     P = dipc.DIPCParams().as_array()
-    args = (kind, cp, X0, P, None, rp, n, 1e-3, 1, np.empty(0), np.empty(0), np.uint64(0), -1.0, -1.0)
-    engine.run_one(*args, np.zeros(3), 1, xs, us, ucs, ys, np.empty(0))
+    args = (kind, cp, X0, P, None, rp, None, n, 1e-3, 1, np.empty(0), np.empty(0), np.uint64(0), -1.0, -1.0)
+    args = args + (np.zeros(3), 1, xs, us, ucs, ys, np.empty(0))
+    engine.compile_inlined(engine.run_one, args)  # as simulate_one does (see dipc.engine.cache)
+    engine.run_one(*args)
     assert xs.tobytes() == ideal.x.tobytes() and us.tobytes() == ideal.u.tobytes()
     assert ys.tobytes() == xs.tobytes()
 
@@ -255,6 +257,26 @@ def test_realistic_runs_split():
     assert realistic_runs(4, Fs, rps).tolist() == [False, True, True, True]
     assert realistic_runs(4, None, None).tolist() == [False] * 4
     assert realistic_runs(3, Fs[:1], None).tolist() == [False] * 3  # a shared frictionless plant
+
+
+def test_quantisation_is_compiled_only_where_a_run_quantises():
+    """kernels.quantizing: the packed realism when an encoder quantises, else None (numba then leaves
+    the rounding out); a batch mixing quantised and unquantised runs gives each its own single run."""
+    plain, quant = Realism(noise_std=1e-4).packed(1e-3), Realism(quant_phi=1e-3).packed(1e-3)
+    assert kernels.quantizing(None) is None and kernels.quantizing(plain) is None
+    assert kernels.quantizing(quant) is quant
+    both = np.stack([plain, quant])
+    assert kernels.quantizing(both) is both and kernels.quantizing(both[:1]) is None
+    reals = [Realism(noise_std=1e-4), Realism(quant_x0=1e-4), Realism(quant_phi=2e-3, delay=0.002), Realism()]
+    x0s = np.array([X0 * s for s in (1.0, 0.5, -1.0, 0.8)])
+    batch = simulate_batch(dipc.LQR(), x0s, t_final=1.0, realism=reals, seed=3)
+    seeds = dipc.batch.derive_seeds(3, 4)
+    for i, r in enumerate(reals):
+        run = dipc.simulate(dipc.LQR(), x0s[i], t_final=1.0, realism=r, seed=int(seeds[i]), backend="compiled")
+        assert batch.x_final[i].tobytes() == run.x[-1].tobytes()
+    quantised = dipc.simulate(dipc.LQR(), x0s[2], t_final=1.0, realism=reals[2], seed=int(seeds[2]))
+    steps = quantised.y[:, [2, 4]] / 2e-3
+    assert np.array_equal(steps, np.round(steps))  # the angles seen are whole encoder steps
 
 
 def _random_realism(rng) -> dict:

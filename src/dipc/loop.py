@@ -35,6 +35,7 @@ class RealismLoop:
 
     def __init__(self, realism, x, n, dt, substeps, seed):
         self.rp = realism.packed(dt, substeps, n)
+        self.qp = kernels.quantizing(self.rp)
         self.act = self.rp[kernels.RL_ACT] != 0.0
         self.sens = self.rp[kernels.RL_SENSE] != 0.0
         self.nd = int(self.rp[kernels.RL_DELAY])
@@ -57,7 +58,7 @@ class RealismLoop:
         s1, c1, s2, c2 = math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4])
         with np.errstate(over="ignore"):
             n = kernels.sensor_noise(self.sseed, k, self.rp)
-        y, t, self.mem = kernels.sense(x, k, self.dt, self.rp, n, self.mem, s1, c1, s2, c2)
+        y, t, self.mem = kernels.sense(x, k, self.dt, self.rp, self.qp, n, self.mem, s1, c1, s2, c2)
         w, r = kernels.delay_slots(k, self.nd)
         self.buf[w, :6] = y
         self.buf[w, 6:] = t

@@ -16,9 +16,14 @@ directories of other sources unused for a day are pruned when a new key is first
 Inlining
 --------
 numba compiles each kernel as a function of its own, and at LLVM's default inlining threshold the
-larger ones (the RK4 step, the laws) stay calls.  The engine's entry points are therefore compiled
-through :func:`compile_inlined`, which raises the threshold (:data:`INLINE_THRESHOLD`) for that
-compilation only: the loops become straight-line code.
+larger ones (the RK4 step, the laws) stay calls.  Every function made by :func:`jit` therefore
+compiles with the threshold raised to :data:`INLINE_THRESHOLD` (:func:`inlining`), however it is
+reached: a call from Python, a compiled caller, :func:`compile_inlined`.  The loops become
+straight-line code.  (The threshold is not part of numba's cache index, which holds one entry per
+signature, so a single compilation at the default, a direct call from a test say, was cached and
+then loaded by every later run of that signature: the run without friction of
+``scripts/realistic_cost.py`` read 163-168 ns/step instead of 120-126.  Hence a rule with no
+exception.)
 """
 
 from __future__ import annotations
@@ -28,6 +33,7 @@ import os
 import shutil
 import time
 import warnings
+from contextlib import contextmanager
 from pathlib import Path
 
 import numba
@@ -41,6 +47,8 @@ __all__ = [
     "CACHE_DIR",
     "jit",
     "INLINE_THRESHOLD",
+    "inlining",
+    "with_inlining",
     "compile_inlined",
     "cache_info",
     "check_cache_locations",
@@ -117,7 +125,8 @@ _COMPILED = {}
 
 def jit(parallel: bool = False, **kw):
     """``numba.njit(cache=True)`` with the cache in :data:`CACHE_DIR` (numba reads
-    ``config.CACHE_DIR`` when the decorator builds the cache locator, so it is set only then)."""
+    ``config.CACHE_DIR`` when the decorator builds the cache locator, so it is set only then),
+    compiling with LLVM's inlining threshold raised (:func:`with_inlining`)."""
 
     def deco(fn):
         old = numba.config.CACHE_DIR
@@ -126,7 +135,7 @@ def jit(parallel: bool = False, **kw):
             disp = numba.njit(cache=True, parallel=parallel, fastmath=False, error_model="numpy", **kw)(fn)
         finally:
             numba.config.CACHE_DIR = old
-        _COMPILED[fn.__name__] = disp
+        _COMPILED[fn.__name__] = with_inlining(disp)
         return disp
 
     return deco
@@ -168,14 +177,55 @@ def _type_key(a):
     return numba.typeof(a)
 
 
-def compile_inlined(dispatcher, args):
-    """Compile (or load from the cache) ``dispatcher`` for the types of ``args`` with LLVM's
-    inlining threshold raised to :data:`INLINE_THRESHOLD`; returns the signature.
+#: Nesting depth of :func:`inlining` (a compilation compiles its callees inside its own).
+_INLINING_DEPTH = [0]
 
-    The option is process-wide, so it is set only for this compilation, under numba's compiler
-    lock, and reset to LLVM's default for numba's optimisation level after.  A call whose argument
-    types were seen before returns at once (:func:`_type_key`: ``numba.typeof`` costs about 5 us
-    per array, some 60 us of a 1 ms run's call).
+
+@contextmanager
+def inlining():
+    """Hold numba's compiler lock with LLVM's inlining threshold at :data:`INLINE_THRESHOLD`.
+
+    The option is process-wide, so it is raised only while the outermost of nested blocks runs and
+    then reset to LLVM's default for numba's optimisation level: other numba code of the process
+    compiles as it would without dipc."""
+    import llvmlite.binding as llvm
+    from numba.core.compiler_lock import global_compiler_lock
+
+    with global_compiler_lock:
+        if _INLINING_DEPTH[0] == 0:
+            llvm.set_option("dipc", f"-inline-threshold={INLINE_THRESHOLD}")
+        _INLINING_DEPTH[0] += 1
+        try:
+            yield
+        finally:
+            _INLINING_DEPTH[0] -= 1
+            if _INLINING_DEPTH[0] == 0:
+                llvm.set_option("dipc", f"-inline-threshold={_default_inline_threshold()}")
+
+
+def with_inlining(dispatcher):
+    """``dispatcher`` (a numba dispatcher), made to run every compilation of its own inside
+    :func:`inlining`: numba compiles or loads a signature through ``dispatcher.compile`` whether
+    the call comes from Python or from compiled code, so no path compiles at the default."""
+    if not hasattr(dispatcher, "overloads"):  # NUMBA_DISABLE_JIT=1: a plain Python function
+        return dispatcher
+    plain = dispatcher.compile
+
+    def compile(sig):
+        with inlining():
+            return plain(sig)
+
+    compile.__doc__ = plain.__doc__
+    dispatcher.compile = compile
+    return dispatcher
+
+
+def compile_inlined(dispatcher, args):
+    """Compile (or load from the cache) ``dispatcher`` for the types of ``args`` inside
+    :func:`inlining`; returns the signature.
+
+    A call whose argument types were seen before returns at once (:func:`_type_key`:
+    ``numba.typeof`` costs about 5 us per array, some 60 us of a 1 ms run's call).
     """
     if not hasattr(dispatcher, "overloads"):  # NUMBA_DISABLE_JIT=1: a plain Python function
         return None
@@ -185,15 +235,8 @@ def compile_inlined(dispatcher, args):
         return sig
     sig = tuple(numba.typeof(a) for a in args)
     if sig not in dispatcher.overloads:
-        import llvmlite.binding as llvm
-        from numba.core.compiler_lock import global_compiler_lock
-
-        with global_compiler_lock:
-            llvm.set_option("dipc", f"-inline-threshold={INLINE_THRESHOLD}")
-            try:
-                dispatcher.compile(sig)
-            finally:
-                llvm.set_option("dipc", f"-inline-threshold={_default_inline_threshold()}")
+        with inlining():
+            dispatcher.compile(sig)
     _SEEN[key] = sig
     return sig
 

@@ -31,12 +31,33 @@ def _row_or_none(a, i):
 
 @jit(parallel=True)
 def batch_runs(
-    count, kinds, cps, x0s, Ps, Fs, rps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, dec, xs, us, summ
+    count,
+    kinds,
+    cps,
+    x0s,
+    Ps,
+    Fs,
+    rps,
+    qps,
+    n,
+    dt,
+    substeps,
+    ds,
+    dps,
+    seeds,
+    u_maxs,
+    track_limits,
+    bands,
+    dec,
+    xs,
+    us,
+    summ,
 ):
     """Runs ``0 .. count-1`` in parallel; every per-run input has ``count`` rows or 1 (shared).
 
     ``Fs``: the plants' friction ``(R, 6)`` or ``None``; ``rps``: the packed realism ``(R, RL_LEN)``
-    or ``None`` (numba prunes the ``None`` cases when it compiles)."""
+    or ``None``; ``qps``: ``rps`` when some run quantises, else ``None`` (:func:`dipc.kernels.quantizing`;
+    numba prunes the ``None`` cases when it compiles)."""
     for ii in prange(count):
         i = np.int64(ii)
         run_one(
@@ -46,6 +67,7 @@ def batch_runs(
             run_row(Ps, i),
             _row_or_none(Fs, i),
             _row_or_none(rps, i),
+            _row_or_none(qps, i),
             n,
             dt,
             substeps,
@@ -162,6 +184,6 @@ def _lanes(count, per_run, n, dt, substeps, bands, summ, lanes, queue):
 def _one_by_one(count, per_run, n, dt, substeps, bands, dec, xs, us, summ, chunksize, Fs, rps):
     """Each run by :func:`run_one` (:func:`batch_runs`)."""
     kinds, cps, x0s, Ps, ds, dps, seeds, u_maxs, track_limits = per_run
-    args = (count, kinds, cps, x0s, Ps, Fs, rps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits)
-    args = args + (bands, dec, xs, us, summ)
+    args = (count, kinds, cps, x0s, Ps, Fs, rps, kernels.quantizing(rps), n, dt, substeps, ds, dps, seeds)
+    args = args + (u_maxs, track_limits, bands, dec, xs, us, summ)
     return _with_chunksize(chunksize, batch_runs, args)

@@ -67,24 +67,35 @@ def failure_code(x, track_limit):
 
 
 @jit(inline="always")
-def _sense_command(kind, cp, x, k, dt, rp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2):
+def _sense_command(kind, cp, x, k, dt, rp, qp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2):
     """Measure ``x_k``, evaluate the law on it and return ``(the command of sample max(k - d, 0),
     the measurement y_k, the sensor's memory)``.
 
     The delay is applied to the command, not to the measurement: the laws are pure functions of
     what they see, so ``law(y_{k-d})`` is the same number whether ``y`` or the command waits in the
     ring, and a command is one float where a measurement is ten (``y`` and the sines and cosines of
-    its angles, :func:`dipc.kernels.sense`).  ``cbuf``: the ring of ``nd + 1`` commands
-    (:func:`dipc.kernels.delay_slots`); ``nb``: the noise block (:func:`dipc.kernels.noise_block`),
+    its angles, :func:`dipc.kernels.sense`).  ``cbuf``: the ring of the ``nd`` commands waiting,
+    slot ``k mod nd`` holding that of sample ``k - nd``; it is read before the new command is
+    written to it (a delay line), so the read never waits on the store of the same period, and the
+    first ``nd`` samples see the command of ``y_0`` (filled at ``k = 0``).  ``qp``: see
+    :func:`dipc.kernels.sense`; ``nb``: the noise block (:func:`dipc.kernels.noise_block`),
     refilled every ``NOISE_BLOCK`` samples."""
     b = k % kernels.NOISE_BLOCK
     if b == 0:
         kernels.noise_block(sseed, k, rp, nb)
     n = (nb[b, 0], nb[b, 1], nb[b, 2], nb[b, 3], nb[b, 4], nb[b, 5])
-    y, t, mem = kernels.sense(x, k, dt, rp, n, mem, s1, c1, s2, c2)
-    w, r = kernels.delay_slots(k, nd)
-    cbuf[w] = kernels.control_law_t(kind, cp, y, t[0], t[1], t[2], t[3])
-    return cbuf[r], y, mem
+    y, t, mem = kernels.sense(x, k, dt, rp, qp, n, mem, s1, c1, s2, c2)
+    u = kernels.control_law_t(kind, cp, y, t[0], t[1], t[2], t[3])
+    if nd == 0:
+        return u, y, mem
+    if k == 0:
+        for i in range(nd):
+            cbuf[i] = u
+        return u, y, mem
+    i = k % nd
+    out = cbuf[i]
+    cbuf[i] = u
+    return out, y, mem
 
 
 @jit(inline="always")
@@ -119,12 +130,13 @@ def _record_seen(ys, y, k, nd, n, dec, yph, yrow, k_tail):
 
 @jit()
 def run_one(
-    kind, cp, x0, P, F, rp, n, dt, substeps, d_row, dp, seed, u_max, track_limit, bands, dec, xs, us, ucs, ys, summ
+    kind, cp, x0, P, F, rp, qp, n, dt, substeps, d_row, dp, seed, u_max, track_limit, bands, dec, xs, us, ucs, ys, summ
 ):
     """The ZOH closed loop of one run (semantics of ``dipc.simulate``'s numpy loop).
 
     ``F``: the plant's friction (``None`` or 6 coefficients); ``rp``: the packed
-    :class:`dipc.Realism` (``None``: the ideal loop).  Both are decided when numba compiles (it
+    :class:`dipc.Realism` (``None``: the ideal loop); ``qp``: ``rp`` when its encoders quantise, else
+    ``None`` (:func:`dipc.kernels.quantizing`).  All three are decided when numba compiles (it
     prunes the ``is None`` branches), so the ideal loop is the code it always was.
     ``d_row``: explicit disturbance samples (length n, or 0 for none), added to the in-kernel
     disturbance ``dp``.  Records every ``dec``-th sample into ``xs`` (rows, 6) / ``us`` / ``ucs`` /
@@ -165,7 +177,7 @@ def run_one(
         eh = rp[kernels.RL_EH]
         ef = rp[kernels.RL_EF]
         nd = np.int64(rp[kernels.RL_DELAY])
-        cbuf = np.empty(nd + 1)
+        cbuf = np.empty(nd)
         yph = nd % dec  # phase and row on the record grid of sample k + d, the one that sees y_k
         yrow = nd // dec
         # the sample whose measurement the last sample n, when off the grid, sees (its tail row)
@@ -215,7 +227,7 @@ def run_one(
             uc = kernels.control_law_t(kind, cp, x, s1, c1, s2, c2)
         else:
             if sens:  # the controller sees the measurement of sample max(k - d, 0)
-                uc, y, mem = _sense_command(kind, cp, x, k, dt, rp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2)
+                uc, y, mem = _sense_command(kind, cp, x, k, dt, rp, qp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2)
                 if rec_y:
                     _record_seen(ys, y, k, nd, n, dec, yph, yrow, k_tail)
                 yph += 1
@@ -268,7 +280,7 @@ def run_one(
         else:
             if sens:
                 s1, c1, s2, c2 = math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4])
-                uc, y, mem = _sense_command(kind, cp, x, n, dt, rp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2)
+                uc, y, mem = _sense_command(kind, cp, x, n, dt, rp, qp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2)
                 if rec_y:
                     _record_seen(ys, y, n, nd, n, dec, yph, yrow, k_tail)
             else:
@@ -348,6 +360,7 @@ def simulate_one(controller, x0, params, n, dt, substeps, d, u_max, track_limit,
         params.as_array(),
         params.friction() if params.has_friction else None,
         rp,
+        kernels.quantizing(rp),
         int(n),
         float(dt),
         int(substeps),

@@ -50,6 +50,7 @@ __all__ = [
     "RL_LEN",
     "SENSOR_STREAM",
     "quantize",
+    "quantizing",
     "sensor_seed",
     "sensor_noise",
     "noise_component",
@@ -174,16 +175,34 @@ def measured_trig(s1, c1, s2, c2, x, p1, p2):
     return a1, b1, a2, b2
 
 
+def quantizing(rp):
+    """``rp`` (a packed realism, or a stack of them) when some encoder quantises, else ``None``: the
+    ``qp`` argument of :func:`sense` (plain Python, for the callers that build the arguments)."""
+    if rp is None or not np.any(rp[..., [RL_QX, RL_QPHI]] > 0.0):
+        return None
+    return rp
+
+
 @register_jitable
-def sense(x, k, dt, rp, n, mem, s1, c1, s2, c2):
+def sense(x, k, dt, rp, qp, n, mem, s1, c1, s2, c2):
     """The measurement ``y`` (6-tuple, state order) of the true state ``x`` at sample ``k`` with the
     noise ``n`` (:func:`sensor_noise` of sample ``k``, or a row of :func:`noise_block`), the sines
     and cosines of its angles ``(sin y2, cos y2, sin y4, cos y4)`` (from ``s1, c1, s2, c2`` of the
     true angles, :func:`measured_trig`) and the sensor's new memory (``mem``: that of sample
-    ``k - 1``, or :func:`sense_init` at ``k = 0``)."""
-    p0 = quantize(x[0] + n[0], rp[RL_QX])
-    p1 = quantize(x[2] + n[2], rp[RL_QPHI])
-    p2 = quantize(x[4] + n[4], rp[RL_QPHI])
+    ``k - 1``, or :func:`sense_init` at ``k = 0``).
+
+    ``qp``: ``rp`` itself when the encoders quantise (:func:`quantizing`), else ``None``.  numba
+    decides ``qp is None`` when it compiles, so a run without quantisation has none of its code:
+    LLVM would otherwise evaluate the three roundings, divisions included, on every sample and
+    select the unrounded values (if-conversion), about 10 ns per period (``docs/performance.md``).
+    """
+    p0 = x[0] + n[0]
+    p1 = x[2] + n[2]
+    p2 = x[4] + n[4]
+    if qp is not None:
+        p0 = quantize(p0, qp[RL_QX])
+        p1 = quantize(p1, qp[RL_QPHI])
+        p2 = quantize(p2, qp[RL_QPHI])
     if rp[RL_DIFF] != 0.0:
         if k == 0:
             v0, v1, v2 = mem[3], mem[4], mem[5]
