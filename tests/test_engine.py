@@ -257,13 +257,13 @@ def test_compile_inlined_type_keys_determine_the_numba_types():
     samples = [
         a, np.zeros((2, 6)), a[:, 1], a.T, np.asfortranarray(a), a[::2], np.zeros(3), ro, np.zeros(3, np.float32),
         np.zeros(3, np.int64), 1.5, 3, 2**63, True, None, np.uint64(7), np.float64(2.0),
-        np.int32(1), (1.0, 2.0),
+        np.int32(1), (1.0, 2.0), (1.0,) * 6, (1, 2.0), (2.0, 1), (1.0, np.zeros(2)), ((1.0,), 2.0), (True, None),
     ]  # fmt: skip
     by_key = {}
     for s in samples:
         by_key.setdefault(_type_key(s), set()).add(numba.typeof(s))
     assert all(len(types) == 1 for types in by_key.values())  # so different types, different keys
-    assert len(by_key) >= 12
+    assert len(by_key) >= 18
 
 
 def test_compile_inlined_fast_path_returns_the_compiled_signature():

@@ -165,7 +165,8 @@ def _type_key(a):
     of dimensions, layout, writeability and alignment (what numba's ``Array`` type holds; reading
     them is ~25x faster than ``numba.typeof``), for an ``int`` whether it fits in int64 (numba types
     larger ones as uint64), for ``float``, ``bool``, ``None`` and numpy's number scalars the Python
-    type; anything else is its numba type."""
+    type, for a tuple the keys of its items (numba types a tuple by its items' types; the friction
+    coefficients are a 6-tuple, whose ``numba.typeof`` took 8 us); anything else is its numba type."""
     t = type(a)
     if t is np.ndarray:
         f = a.flags
@@ -174,6 +175,8 @@ def _type_key(a):
         return (int, -(2**63) <= a < 2**63)
     if t in _PLAIN_TYPES or isinstance(a, (np.number, np.bool_)):
         return t
+    if t is tuple:
+        return (tuple, *(_type_key(e) for e in a))
     return numba.typeof(a)
 
 

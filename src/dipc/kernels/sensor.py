@@ -178,7 +178,7 @@ def measured_trig(s1, c1, s2, c2, x, p1, p2):
 def quantizing(rp):
     """``rp`` (a packed realism, or a stack of them) when some encoder quantises, else ``None``: the
     ``qp`` argument of :func:`sense` (plain Python, for the callers that build the arguments)."""
-    if rp is None or not np.any(rp[..., [RL_QX, RL_QPHI]] > 0.0):
+    if rp is None or not (rp[..., RL_QX : RL_QPHI + 1] > 0.0).any():  # adjacent entries: a view
         return None
     return rp
 
