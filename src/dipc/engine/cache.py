@@ -135,7 +135,8 @@ def jit(parallel: bool = False, **kw):
             disp = numba.njit(cache=True, parallel=parallel, fastmath=False, error_model="numpy", **kw)(fn)
         finally:
             numba.config.CACHE_DIR = old
-        _COMPILED[fn.__name__] = with_inlining(disp)
+        disp = with_inlining(disp)
+        _COMPILED[fn.__name__] = disp
         return disp
 
     return deco
