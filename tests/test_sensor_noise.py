@@ -65,9 +65,12 @@ def test_noise_block_rows_are_the_samples():
     rp = Realism(noise_std=[1e-3, 0.0, 2e-3, 3e-3, 0.0, 4e-3]).packed(1e-3)
     with np.errstate(over="ignore"):
         ss = kernels.sensor_seed(np.uint64(7))
-        block = kernels.noise_block(ss, 128, rp, np.empty((kernels.NOISE_BLOCK, 6)))
+        block = kernels.noise_block(ss, 128, rp, np.zeros((kernels.NOISE_BLOCK, 6)))
         for i in (0, 5, kernels.NOISE_BLOCK - 1):
             assert tuple(block[i]) == kernels.sensor_noise(ss, 128 + i, rp)
+        refill = kernels.noise_block(ss, 192, rp, block.copy())  # the next block, over this one
+        for i in (0, kernels.NOISE_BLOCK - 1):
+            assert tuple(refill[i]) == kernels.sensor_noise(ss, 192 + i, rp)
     assert np.all(block[:, [1, 4]] == 0.0) and np.all(block[:, [0, 2, 3, 5]] != 0.0)
 
 

@@ -182,7 +182,7 @@ def run_one(
         yrow = nd // dec
         # the sample whose measurement the last sample n, when off the grid, sees (its tail row)
         k_tail = n - nd if n % dec != 0 and n - nd > 0 and ys.shape[0] > n // dec + 1 else -1
-        nb = np.empty((kernels.NOISE_BLOCK, 6))
+        nb = np.zeros((kernels.NOISE_BLOCK, 6))  # noise_block leaves the noiseless components 0
         mem = kernels.sense_init(x)
         sseed = kernels.sensor_seed(seed)
 

@@ -132,11 +132,17 @@ NOISE_BLOCK = 64
 
 @register_jitable
 def noise_block(sseed, k0, rp, out):
-    """Rows ``i`` of ``out`` (``(m, 6)``) := :func:`sensor_noise` of samples ``k0 + i``: the compiled
-    loops draw their noise a block at a time, apart from the step (the same numbers)."""
-    for i in range(out.shape[0]):
-        for c in range(6):
-            out[i, c] = noise_component(sseed, k0 + i, c, rp[RL_NOISE + c])
+    """Rows ``i`` of ``out`` (``(m, 6)``) := :func:`sensor_noise` of samples ``k0 + i`` in the noisy
+    components: the compiled loops draw their noise a block at a time, apart from the step (the
+    same numbers).  A component without noise is not written, so ``out`` must start as zeros
+    (``np.zeros``): writing its zeros on every refill, even as a loop of its own, made the
+    compiled loop's step 24 ns slower (LLVM's register allocation of the loop around it,
+    ``docs/performance.md``), and a test per draw cost 3-6 ns."""
+    for c in range(6):
+        sd = rp[RL_NOISE + c]
+        if sd > 0.0:
+            for i in range(out.shape[0]):
+                out[i, c] = gauss(sseed, 6 * (k0 + i) + c) * sd
     return out
 
 
