@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import kernels
 from ..controllers.base import ControllerBase, NoControl
-from .cache import compile_inlined, jit
+from .cache import jit
 from .noise import disturbance
 from .summaries import acc_init, acc_update, u_update, write_summary
 
@@ -377,7 +377,6 @@ def simulate_one(controller, x0, params, n, dt, substeps, d, u_max, track_limit,
         ys,
         _EMPTY1,
     )
-    compile_inlined(run_one, args)
     code, k_last = run_one(*args)
     k_last = int(k_last)
     m = k_last // record_every + 1 + (k_last % record_every != 0)
