@@ -31,28 +31,9 @@ def _row_or_none(a, i):
 
 @jit(parallel=True)
 def batch_runs(
-    count,
-    kinds,
-    cps,
-    x0s,
-    Ps,
-    Fs,
-    rps,
-    qps,
-    n,
-    dt,
-    substeps,
-    ds,
-    dps,
-    seeds,
-    u_maxs,
-    track_limits,
-    bands,
-    dec,
-    xs,
-    us,
-    summ,
-):
+    count, kinds, cps, x0s, Ps, Fs, rps, qps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits,
+    bands, dec, xs, us, summ,
+):  # fmt: skip
     """Runs ``0 .. count-1`` in parallel; every per-run input has ``count`` rows or 1 (shared).
 
     ``Fs``: the plants' friction ``(R, 6)`` or ``None``; ``rps``: the packed realism ``(R, RL_LEN)``
