@@ -7,7 +7,11 @@ per variant, the variants interleaved, so that other processes on a shared machi
 comparison as little as possible.  Then two measurements of how the row is timed: the cost of one
 call apart from its steps (a 2-step run, smallest wall time of 300), and the minor page faults per
 run when the previous run's result is still held while the next one allocates its arrays, against
-dropping it at once (``resource.getrusage``).  Run: ``PYTHONPATH=src python scripts/realistic_cost.py``.
+dropping it at once (``resource.getrusage``).  Last, the loop alone: ``engine.run_one`` with its
+arrays allocated once, so that neither the call nor where the allocator puts fresh arrays enters,
+for the ideal run, the bench row, friction and lag only, and friction and lag with the sensor stage
+forced on and every sensor effect at zero (each pair of the four alternating in a process of its
+own; smallest CPU time of 36 runs).  Run: ``PYTHONPATH=src python scripts/realistic_cost.py``.
 """
 
 from __future__ import annotations
@@ -67,6 +71,8 @@ def main() -> int:
     call_costs(ctrl, x0, cases)
     print()
     page_faults(cases)
+    print()
+    loop_alone()
     return 0
 
 
@@ -96,6 +102,66 @@ def page_faults(cases) -> None:
             del out
         print(f"page faults per run, previous result {'held' if hold else 'dropped'}: {faults[2:]}")
         del kept
+
+
+_LOOP_ALONE = r"""
+import sys, time
+import numpy as np
+import dipc
+from dipc import engine, kernels
+from dipc.bench import REALISTIC_FRICTION, realistic
+from dipc.tables import paper_x0
+
+N, DT = 10_000, 1e-3
+kind, cp = engine.controller_spec(dipc.DBSMC())
+fr, r = dipc.DIPCParams().replace(**REALISTIC_FRICTION), realistic()
+lag = dipc.Realism(tau_u=r.tau_u)
+
+
+def args(p, real, stage=False):
+    rp = None if real is None else real.packed(DT, 1, N)
+    if stage:
+        rp[kernels.RL_SENSE] = 1.0  # the sensor stage on, every sensor effect 0
+    sensed = rp is not None and rp[kernels.RL_SENSE] != 0.0
+    F = p.friction() if p.has_friction else None
+    ys = np.empty((N + 2, 6)) if sensed else np.empty((0, 6))
+    head = (kind, cp, np.asarray(paper_x0(), dtype=float), p.as_array(), F, rp, kernels.quantizing(rp), N, DT, 1)
+    tail = (np.zeros(3), 1, np.empty((N + 2, 6)), np.empty(N + 2), np.empty(N + 2), ys, np.empty(0))
+    return head + (np.zeros(N), np.empty(0), np.uint64(1), -1.0, -1.0) + tail
+
+
+cases = {
+    "ideal": args(dipc.DIPCParams(), None), "the bench row": args(fr, r),
+    "friction and lag": args(fr, lag), "friction, lag, empty sensor stage": args(fr, lag, stage=True),
+}
+pair = [sys.argv[1], sys.argv[2]]
+for name in pair:
+    engine.run_one(*cases[name])
+best = dict.fromkeys(pair, float("inf"))
+for _ in range(12):
+    for name in pair:
+        for _ in range(3):
+            t = time.thread_time()
+            engine.run_one(*cases[name])
+            best[name] = min(best[name], time.thread_time() - t)
+print(" ".join(f"{best[name] / N * 1e9:.1f}" for name in pair))
+"""
+
+
+def loop_alone() -> None:
+    """The loop alone, each pair in a fresh process (``_LOOP_ALONE``)."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    print("the loop alone (run_one, arrays allocated once), ns/step:")
+    for a, b in (("ideal", "the bench row"), ("friction and lag", "friction, lag, empty sensor stage")):
+        out = subprocess.run(
+            [sys.executable, "-c", _LOOP_ALONE, a, b], env=env, capture_output=True, text=True, check=True
+        )
+        ta, tb = (float(v) for v in out.stdout.split())
+        print(f"  {a} {ta:.1f}, {b} {tb:.1f}: ratio {tb / ta:.3f}")
 
 
 if __name__ == "__main__":
