@@ -50,9 +50,7 @@ def test_pipeline_with_every_effect_zero_is_the_ideal_run():
     xs, us, ucs, ys = np.empty((n + 1, 6)), np.empty(n + 1), np.empty(n + 1), np.empty((n + 1, 6))
     P = dipc.DIPCParams().as_array()
     args = (kind, cp, X0, P, None, rp, None, n, 1e-3, 1, np.empty(0), np.empty(0), np.uint64(0), -1.0, -1.0)
-    args = args + (np.zeros(3), 1, xs, us, ucs, ys, np.empty(0))
-    engine.compile_inlined(engine.run_one, args)  # as simulate_one does (see dipc.engine.cache)
-    engine.run_one(*args)
+    engine.run_one(*args, np.zeros(3), 1, xs, us, ucs, ys, np.empty(0))
     assert xs.tobytes() == ideal.x.tobytes() and us.tobytes() == ideal.u.tobytes()
     assert ys.tobytes() == xs.tobytes()
 

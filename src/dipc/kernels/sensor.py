@@ -142,7 +142,7 @@ def noise_block(sseed, k0, rp, out):
         sd = rp[RL_NOISE + c]
         if sd > 0.0:
             for i in range(out.shape[0]):
-                out[i, c] = gauss(sseed, 6 * (k0 + i) + c) * sd
+                out[i, c] = noise_component(sseed, k0 + i, c, sd)
     return out
 
 
