@@ -313,3 +313,55 @@ def test_a_direct_call_of_an_engine_function_compiles_inlined(tmp_path, how):
         assert kernel_calls == set(), called
     else:
         assert {"kernels10integrator11rk4_stages3", "kernels7physics12derivative_t"} <= kernel_calls, called
+
+
+_FAULT_PROBE = """
+import resource, statistics, sys
+import numpy as np
+import dipc
+from dipc import engine
+from dipc.bench import REALISTIC_FRICTION, realistic
+from dipc.tables import paper_x0
+
+N = 10_000
+plant, real, d = dipc.DIPCParams().replace(**REALISTIC_FRICTION), realistic(), np.zeros(N)
+
+
+def run():  # the result dropped at once, as in a loop of runs
+    engine.simulate_one(dipc.DBSMC(), paper_x0(), plant, N, 1e-3, 1, d, None, None, real, 1)
+
+
+def four():  # the records of such a run as four arrays of their own (the allocation before)
+    for a in (np.empty((N + 2, 6)), np.empty(N + 2), np.empty(N + 2), np.empty((N + 2, 6))):
+        a[...] = 0.0
+
+
+fn = run if sys.argv[1] == "run" else four
+fn(), fn()
+faults = []
+for _ in range(8):
+    f0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+    fn()
+    faults.append(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0)
+print(statistics.median(faults))
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's allocator and ru_minflt")
+def test_a_loop_of_realistic_runs_reuses_its_memory(tmp_path):
+    """``simulate_one`` takes a run's records from one block (``single._outputs``): freed together,
+    four arrays of 1.1 MB made glibc return the top of its heap each time, and every run of a loop
+    faulted some 200 pages in afresh (20 ns per step).  Fresh processes, since the allocator's
+    thresholds depend on the process's history; the control (the same records as four arrays)
+    shows that the allocator of this machine does trim."""
+
+    def median_faults(what):
+        out = subprocess.run(
+            [sys.executable, "-c", _FAULT_PROBE, what], capture_output=True, text=True, check=True, timeout=300
+        )
+        return float(out.stdout)
+
+    control = median_faults("four")
+    if control < 100:
+        pytest.skip(f"this allocator does not trim the heap here ({control} faults per loop of four arrays)")
+    assert median_faults("run") < 20

@@ -61,6 +61,27 @@ def test_ziggurat_python_equals_compiled_edge_cases_included():
     assert py.tobytes() == compiled.tobytes()
 
 
+def test_ziggurat_fast_path_is_the_documented_draw_bit_for_bit():
+    """The common case is ``(-1)^bit8 u X_i`` (module docstring); the sign comes from a table of
+    the 256 edges and their negatives (index: bits 0-8), which gives the same bits: ``u (-X) =
+    -(u X)`` exactly, and the accept test ``|z| < X_{i+1}`` is the test of ``u X_i``."""
+    n = 200_000
+    z = _draws(SEED, 7, n)
+    j = np.arange(7, 7 + n, dtype=np.uint64)
+    with np.errstate(over="ignore"):  # SplitMix64 of the module docstring, vectorised
+        v = SEED + (j + np.uint64(1)) * np.uint64(0x9E3779B97F4A7C15)
+        v = (v ^ (v >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+        v = (v ^ (v >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+        r = v ^ (v >> np.uint64(31))
+    X, _ = noise.ziggurat_tables()
+    i = (r & np.uint64(255)).astype(np.int64)
+    a = (r >> np.uint64(11)).astype(np.float64) * 2.0**-53 * X[i]
+    fast = a < X[i + 1]
+    ref = np.where((r & np.uint64(256)) != 0, -a, a)
+    assert fast.mean() > 0.98 and (~fast).sum() > 1000
+    assert z[fast].tobytes() == ref[fast].tobytes()
+
+
 def test_noise_block_rows_are_the_samples():
     rp = Realism(noise_std=[1e-3, 0.0, 2e-3, 3e-3, 0.0, 4e-3]).packed(1e-3)
     with np.errstate(over="ignore"):

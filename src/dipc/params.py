@@ -175,7 +175,7 @@ class DIPCParams:
     @property
     def has_friction(self) -> bool:
         """True when any friction coefficient is non-zero."""
-        return any(getattr(self, name) != 0.0 for name in FRICTION_FIELDS)
+        return any(c != 0.0 for c in self.friction())
 
     def without_friction(self) -> DIPCParams:
         """The same plant with every friction coefficient 0 (a friction-free design model)."""

@@ -163,7 +163,7 @@ class Realism:
         """The float64 vector of the layout ``RL_*`` of :mod:`dipc.kernels.sensor` for a run with
         control period ``dt``, ``substeps`` RK4 steps per period and ``n`` periods (the delay is
         checked against both, :meth:`delay_periods`)."""
-        rp = np.zeros(_rl.RL_LEN)
+        rp = [0.0] * _rl.RL_LEN  # filled as a list, one array at the end (a call's cost, 1 us less)
         h = dt / substeps
         rp[_rl.RL_TAU] = self.tau_u
         rp[_rl.RL_DUMAX] = 0.0 if self.du_max is None else self.du_max
@@ -182,7 +182,7 @@ class Realism:
         rp[_rl.RL_ALPHA] = 1.0 if fc is None else 1.0 - math.exp(-2.0 * math.pi * fc * dt)
         rp[_rl.RL_ACT] = 1.0 if self.has_actuator else 0.0
         rp[_rl.RL_SENSE] = 1.0 if self.has_sensor else 0.0
-        return rp
+        return np.array(rp, dtype=np.float64)
 
     # ---- records ----
     def to_dict(self) -> dict[str, Any]:

@@ -338,6 +338,22 @@ _EMPTY1 = np.empty(0)
 _EMPTY2 = np.empty((0, 6))
 
 
+def _outputs(rows, measured):
+    """The run's records ``(xs, us, ucs, ys)`` (``ys`` empty unless ``measured``), views of one block.
+
+    One allocation, not four: glibc returns the top of its heap to the system when more than its
+    trim threshold (twice the largest block it has freed from a mapping) is free there, and the
+    four arrays of a realistic run (1.1 MB at 10^4 samples) freed together crossed it, so every
+    run faulted its pages in afresh (about 200 page faults, 20 ns per step, in a loop of runs);
+    a single block raises the threshold to its own size (``docs/performance.md``)."""
+    blk = np.empty(rows * (14 if measured else 8))
+    xs = blk[: 6 * rows].reshape(rows, 6)
+    us = blk[6 * rows : 7 * rows]
+    ucs = blk[7 * rows : 8 * rows]
+    ys = blk[8 * rows :].reshape(rows, 6) if measured else _EMPTY2
+    return xs, us, ucs, ys
+
+
 def simulate_one(controller, x0, params, n, dt, substeps, d, u_max, track_limit, realism=None, seed=0, record_every=1):
     """Compiled counterpart of the numpy loop of :func:`dipc.simulate` (same arguments and returns).
 
@@ -348,11 +364,8 @@ def simulate_one(controller, x0, params, n, dt, substeps, d, u_max, track_limit,
     """
     kind, cp = controller_spec(controller)
     rows = n // record_every + 2  # the grid and a tail row for an off-grid last sample
-    xs = np.empty((rows, 6))
-    us = np.empty(rows)
-    ucs = np.empty(rows)
     rp = None if realism is None or realism.is_ideal else realism.packed(dt, substeps, n)
-    ys = np.empty((rows, 6)) if rp is not None and realism.has_sensor else _EMPTY2
+    xs, us, ucs, ys = _outputs(rows, rp is not None and realism.has_sensor)
     args = (
         kind,
         cp,

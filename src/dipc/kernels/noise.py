@@ -87,6 +87,12 @@ _ZX, _ZF = ziggurat_tables()
 _ZX.setflags(write=False)
 _ZF.setflags(write=False)
 _M8 = np.uint64(0xFF)
+_M9 = np.uint64(0x1FF)
+#: The layer edges ``X_0 .. X_255`` and their negatives, indexed by bits 0-8 of the draw (the layer
+#: and the sign): ``u (-X_i) = -(u X_i)`` exactly, so the signed draw is one product and the accept
+#: test ``|z| < X_{i+1}``, the same bits as the sign applied afterwards (tested) in fewer instructions.
+_ZXS = np.concatenate([_ZX[:256], -_ZX[:256]])
+_ZXS.setflags(write=False)
 _B8 = np.uint64(256)
 
 
@@ -100,10 +106,9 @@ def _unit(r):
 def gauss(seed, j):
     """The ``j``-th standard normal of stream ``seed`` by the 256-layer ziggurat (module docstring)."""
     r = splitmix64(seed, j)
-    i = np.int64(r & _M8)
-    z = _unit(r) * _ZX[i]
-    if z < _ZX[i + 1]:  # inside the layer's rectangle under f: the common case
-        return -z if (r & _B8) != np.uint64(0) else z
+    z = _unit(r) * _ZXS[np.int64(r & _M9)]
+    if abs(z) < _ZX[np.int64(r & _M8) + 1]:  # inside the layer's rectangle under f: the common case
+        return z
     return _gauss_edge(r)
 
 

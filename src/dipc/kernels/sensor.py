@@ -184,9 +184,11 @@ def measured_trig(s1, c1, s2, c2, x, p1, p2):
 def quantizing(rp):
     """``rp`` (a packed realism, or a stack of them) when some encoder quantises, else ``None``: the
     ``qp`` argument of :func:`sense` (plain Python, for the callers that build the arguments)."""
-    if rp is None or not (rp[..., RL_QX : RL_QPHI + 1] > 0.0).any():  # adjacent entries: a view
+    if rp is None:
         return None
-    return rp
+    if rp.ndim == 1:  # one run: two float tests (the numpy reduction cost 2 us of each call)
+        return rp if rp[RL_QX] > 0.0 or rp[RL_QPHI] > 0.0 else None
+    return rp if (rp[:, RL_QX : RL_QPHI + 1] > 0.0).any() else None
 
 
 @register_jitable
