@@ -87,3 +87,13 @@ def test_bench_bad_input_exit_2(argv, tmp_path, monkeypatch, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len([line for line in err if "error" in line]) == 1
     assert not (tmp_path / "x.txt").exists()
+
+
+def test_bench_prints_no_empty_speed_up_line(capsys):
+    """With every slower row skipped, the compiled row has nothing to be compared with: no line."""
+    argv = ["bench", "--t-final", "0.05", "--repeats", "1", "--law-calls", "1000", "--no-progress"]
+    for m in ("python-control", "solve_ivp", "numpy", "compiled-batch", "roa", "tune"):
+        argv += ["--skip", m]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "compiled speed-up" not in out and "the ideal compiled step" in out

@@ -137,7 +137,7 @@ def print_ratios(rep) -> None:
         )
     for fast in ("compiled", "compiled-batch"):
         ratios = rep.speedups(fast)
-        if rep.row(fast) is not None:
+        if rep.row(fast) is not None and ratios:  # nothing to compare with when the slower rows were skipped
             print(f"{fast} speed-up: " + ", ".join(f"{x:,.1f}x vs {m}" for m, x in ratios))
     lr = rep.long_run
     if lr is not None:
