@@ -7,7 +7,8 @@ per variant, the variants interleaved, so that other processes on a shared machi
 comparison as little as possible.  Then two measurements of how the row is timed: the cost of one
 call apart from its steps (a 2-step run, smallest wall time of 300), and the minor page faults per
 run when the previous run's result is still held while the next one allocates its arrays, against
-dropping it at once (``resource.getrusage``).  Last, the loop alone: ``engine.run_one`` with its
+dropping it at once (``resource.getrusage``); the bench's own procedure (10 pairs of 5 runs of the
+row and the ideal run, wall time), each side's spread.  Last, the loop alone: ``engine.run_one`` with its
 arrays allocated once, so that neither the call nor where the allocator puts fresh arrays enters,
 for the ideal run, the bench row, friction and lag only, and friction and lag with the sensor stage
 forced on and every sensor effect at zero (each pair of the four alternating in a process of its
@@ -72,6 +73,8 @@ def main() -> int:
     print()
     page_faults(cases)
     print()
+    bench_spread(cases)
+    print()
     loop_alone()
     return 0
 
@@ -102,6 +105,32 @@ def page_faults(cases) -> None:
             del out
         print(f"page faults per run, previous result {'held' if hold else 'dropped'}: {faults[2:]}")
         del kept
+
+
+def bench_spread(cases) -> None:
+    """The bench's procedure (10 pairs of 5 runs of each side, wall time): each side's fastest,
+    median and slowest run, and the ratio of the medians against that of the fastest runs."""
+    import statistics
+
+    ctrl, x0, zeros = dipc.DBSMC(), paper_x0(), np.zeros(N)
+    sides = {name: cases[name] for name in ("all (the bench row)", "ideal")}
+    times: dict[str, list[float]] = {name: [] for name in sides}
+    for _ in range(10):
+        for name, (p, r) in sides.items():
+            for _ in range(5):
+                t = time.perf_counter()
+                engine.simulate_one(ctrl, x0, p, N, DT, 1, zeros, None, None, r, 1)
+                times[name].append(time.perf_counter() - t)
+    print("the bench's procedure (10 pairs of 5 runs), ms per run:")
+    for name, ts in times.items():
+        print(
+            f"  {name}: fastest {min(ts) * 1e3:.3f}, median {statistics.median(ts) * 1e3:.3f}, slowest {max(ts) * 1e3:.3f}"
+        )
+    real, ideal = times.values()
+    print(
+        f"  ratio of the medians {statistics.median(real) / statistics.median(ideal):.3f}, "
+        f"of the fastest runs {min(real) / min(ideal):.3f}"
+    )
 
 
 _LOOP_ALONE = r"""
