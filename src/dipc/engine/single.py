@@ -345,7 +345,8 @@ def _outputs(rows, measured):
     trim threshold (twice the largest block it has freed from a mapping) is free there, and the
     four arrays of a realistic run (1.1 MB at 10^4 samples) freed together crossed it, so every
     run faulted its pages in afresh (about 200 page faults, 20 ns per step, in a loop of runs);
-    a single block raises the threshold to its own size (``docs/performance.md``)."""
+    a single block raises the threshold to its own size (``docs/performance.md``).  A record kept
+    alone keeps the block alive (at most 14 floats per stored sample)."""
     blk = np.empty(rows * (14 if measured else 8))
     xs = blk[: 6 * rows].reshape(rows, 6)
     us = blk[6 * rows : 7 * rows]
