@@ -144,6 +144,7 @@ def run_one(
     :data:`NSUMMARY`, or 0 to skip the metrics).  Returns ``(code, k_last)``.
     """
     h = dt / substeps
+    Pt = kernels.params_tuple(P)  # values the loop cannot change (see there)
     x = (x0[0], x0[1], x0[2], x0[3], x0[4], x0[5])
     rec_x = xs.shape[0] > 0
     rec_u = us.shape[0] > 0
@@ -269,7 +270,7 @@ def run_one(
                 u2 = kernels.actuator_at(u_state, ucmd, 0.5 * h, tau, dmax, eh)
                 u4 = kernels.actuator_at(u_state, ucmd, h, tau, dmax, ef)
                 u1, u2, u4, u_state = u_state + dist, u2 + dist, u4 + dist, u4
-            x = kernels.rk4_step3_t(x, u1, u2, u4, P, F, h, s1, c1, s2, c2)
+            x = kernels.rk4_step3_t(x, u1, u2, u4, Pt, F, h, s1, c1, s2, c2)
         if kernels.flush_due(k):
             x = kernels.flush_tiny(x)
 

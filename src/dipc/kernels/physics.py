@@ -20,6 +20,7 @@ from .friction import friction_forces
 
 __all__ = [
     "rho_constants",
+    "params_tuple",
     "trig",
     "mass_entries_t",
     "coriolis_entries_t",
@@ -42,6 +43,19 @@ __all__ = [
 
 #: rho_1 .. rho_6 of eq. (7) from the packed parameters (the one definition, in :mod:`dipc.params`).
 rho_constants = register_jitable(_params.rho_constants)
+
+if _params.P_RIGID != 10:  # params_tuple spells the entries out
+    raise ImportError(f"params_tuple expects 10 rigid-body parameters, dipc.params.P_RIGID is {_params.P_RIGID}")
+
+
+@register_jitable
+def params_tuple(P):
+    """The packed rigid-body parameters ``P`` (:meth:`dipc.DIPCParams.as_array`) as a tuple, the same
+    numbers.  A compiled loop that passes the tuple to the kernels holds values it cannot change,
+    so LLVM may compute what depends on them alone (rho_1 .. rho_6 of eq. (7), ``1 / d11``) once,
+    before the loop; an array's entries it must read again in every RK4 stage, since a store to
+    another array might have changed them (``docs/performance.md``)."""
+    return (P[0], P[1], P[2], P[3], P[4], P[5], P[6], P[7], P[8], P[9])
 
 
 @register_jitable
