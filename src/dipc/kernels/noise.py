@@ -88,10 +88,12 @@ _ZX.setflags(write=False)
 _ZF.setflags(write=False)
 _M8 = np.uint64(0xFF)
 _M9 = np.uint64(0x1FF)
-#: The layer edges ``X_0 .. X_255`` and their negatives, indexed by bits 0-8 of the draw (the layer
-#: and the sign): ``u (-X_i) = -(u X_i)`` exactly, so the signed draw is one product and the accept
-#: test ``|z| < X_{i+1}``, the same bits as the sign applied afterwards (tested) in fewer instructions.
-_ZXS = np.concatenate([_ZX[:256], -_ZX[:256]])
+#: The layer edges ``X_0 .. X_255`` and their negatives, times ``2^-53``, indexed by bits 0-8 of the
+#: draw (the layer and the sign): ``u X_i`` with ``u = (r >> 11) 2^-53`` is ``(r >> 11) (2^-53 X_i)``
+#: exactly (a power of two scales without rounding) and ``u (-X_i) = -(u X_i)``, so the signed draw
+#: is one product and the accept test ``|z| < X_{i+1}``: the same bits as the uniform times the edge
+#: with the sign applied afterwards (tested), in fewer instructions.
+_ZXS = np.concatenate([_ZX[:256], -_ZX[:256]]) * _TWO53
 _ZXS.setflags(write=False)
 _B8 = np.uint64(256)
 
@@ -106,7 +108,7 @@ def _unit(r):
 def gauss(seed, j):
     """The ``j``-th standard normal of stream ``seed`` by the 256-layer ziggurat (module docstring)."""
     r = splitmix64(seed, j)
-    z = _unit(r) * _ZXS[np.int64(r & _M9)]
+    z = float(r >> np.uint64(11)) * _ZXS[np.int64(r & _M9)]  # _unit(r) times the signed edge
     if abs(z) < _ZX[np.int64(r & _M8) + 1]:  # inside the layer's rectangle under f: the common case
         return z
     return _gauss_edge(r)
