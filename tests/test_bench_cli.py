@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import pytest
 
@@ -26,7 +27,8 @@ def test_bench_quick_json(tmp_path, capsys):
     for name in NAMES + ["dbsmc", "lqr", "smc", "share 1 kHz", "share 10 kHz"]:
         assert name in text.out
     assert "[bench]" in text.err  # progress on stderr
-    assert "the ideal compiled step (alternating; target <= 1.5x)" in text.out
+    assert "the ideal compiled step (alternating; target <= 1.5x), " in text.out
+    assert re.search(r"target <= 1\.5x\), \d+\.\d\dx by the fastest runs; pairs", text.out)
     assert "tune lqr itae (5 scenarios)" in text.out and "2000 evaluations in " in text.out
     assert "target <= 120 s on 2 cores" in text.out
 

@@ -28,8 +28,10 @@ from the ZOH trajectory shows it).  They are extra rows, not in ``--json``.
     The compiled single run with every effect of ``docs/realism.md`` on at once
     (:data:`REALISTIC_FRICTION` in the plant, :func:`realistic`: actuator lag 5 ms, delay 2 ms,
     sensor noise, differenced and low-pass filtered velocities, seed 1), alternating with the ideal
-    compiled run; the ratio of the two medians is printed (target: at most 1.5).  Its deviation
-    column is the realism's effect on the trajectory, not an error.
+    compiled run; the ratio of the two medians is printed (target: at most 1.5), and beside it
+    that of the fastest runs of each side (the cost of the code with the machine's noise least in
+    it: ``docs/performance.md``).  Its deviation column is the realism's effect on the trajectory,
+    not an error.
 ``compiled-batch``
     ``dipc.batch.simulate_batch`` of N copies (default 10^4), summaries only, on all cores, in
     lock-step lanes (SIMD across runs).  Alternating with it, the same batch with ``lanes=1``
@@ -69,6 +71,7 @@ from .model import (
     LongRun,
     Timing,
     median_time,
+    run_times,
     steps_of,
 )
 
@@ -252,15 +255,18 @@ def _time_realistic(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) ->
     # hand out fresh pages: 100-200 page faults per run, about 10 ns per step)
     xs_real = run_real()
     per = max(1, s.compiled_repeats // 5)
-    t_real, t_ideal = [], []
+    t_real, t_ideal, fastest = [], [], [float("inf"), float("inf")]
     for i in range(10):
         log(f"compiled-realistic: pair {i + 1}/10")
-        t_real.append(median_time(run_real, per))
-        t_ideal.append(median_time(loop.simulate_compiled, per))
+        for side, fn, out in ((0, run_real, t_real), (1, loop.simulate_compiled, t_ideal)):
+            times = run_times(fn, per)
+            out.append(statistics.median(times))
+            fastest[side] = min(fastest[side], *times)
     tr, ti = statistics.median(t_real), statistics.median(t_ideal)
     rep.rows.append(Timing(REALISTIC_ROW, tr, 10 * per, loop.deviation(xs_real)))
     rep.realistic_ratio = tr / ti
     rep.realistic_pairs = [a / b for a, b in zip(t_real, t_ideal, strict=True)]
+    rep.realistic_fastest = fastest[0] / fastest[1]
 
 
 def _time_batch(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:

@@ -28,6 +28,7 @@ __all__ = [
     "LongRun",
     "TuneTiming",
     "median_time",
+    "run_times",
 ]
 
 METHODS: tuple[str, ...] = ("python-control", "solve_ivp", "numpy", "compiled", "compiled-realistic", "compiled-batch")
@@ -148,6 +149,8 @@ class BenchReport:
     realistic_ratio: float | None = None
     #: The realistic / ideal ratio of each alternating pair (their spread shows a busy machine).
     realistic_pairs: list[float] = field(default_factory=list)
+    #: The ratio of the two fastest runs (printed beside the verdict, which is the medians').
+    realistic_fastest: float | None = None
     numba_version: str = ""
     threads: int = 0
     long_run: LongRun | None = None
@@ -196,8 +199,8 @@ class LongRun:
         return self.long_s / n * 1e9, self.pieces_s / n * 1e9
 
 
-def median_time(fn: Callable[[], Any], repeats: int, label: str = "", log: Log | None = None) -> float:
-    """Median wall time of ``repeats`` calls of ``fn`` [s]."""
+def run_times(fn: Callable[[], Any], repeats: int, label: str = "", log: Log | None = None) -> list[float]:
+    """Wall times of ``repeats`` calls of ``fn`` [s]."""
     times = []
     for i in range(repeats):
         if log is not None:
@@ -205,7 +208,12 @@ def median_time(fn: Callable[[], Any], repeats: int, label: str = "", log: Log |
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+    return times
+
+
+def median_time(fn: Callable[[], Any], repeats: int, label: str = "", log: Log | None = None) -> float:
+    """Median wall time of ``repeats`` calls of ``fn`` [s]."""
+    return statistics.median(run_times(fn, repeats, label, log))
 
 
 @dataclass(frozen=True)

@@ -133,6 +133,7 @@ def print_ratios(rep) -> None:
         print(
             f"compiled-realistic (friction, actuator lag, delay, sensor noise, differenced velocities): "
             f"{rep.realistic_ratio:.2f}x the ideal compiled step (alternating; target <= 1.5x)"
+            + ("" if rep.realistic_fastest is None else f", {rep.realistic_fastest:.2f}x by the fastest runs")
             + _pair_spread(rep.realistic_pairs)
         )
     for fast in ("compiled", "compiled-batch"):
