@@ -255,18 +255,18 @@ def _time_realistic(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) ->
     # hand out fresh pages: 100-200 page faults per run, about 10 ns per step)
     xs_real = run_real()
     per = max(1, s.compiled_repeats // 5)
-    t_real, t_ideal, fastest = [], [], [float("inf"), float("inf")]
+    runs_real, runs_ideal = [], []  # each pair's run times
     for i in range(10):
         log(f"compiled-realistic: pair {i + 1}/10")
-        for side, fn, out in ((0, run_real, t_real), (1, loop.simulate_compiled, t_ideal)):
-            times = run_times(fn, per)
-            out.append(statistics.median(times))
-            fastest[side] = min(fastest[side], *times)
+        runs_real.append(run_times(run_real, per))
+        runs_ideal.append(run_times(loop.simulate_compiled, per))
+    t_real = [statistics.median(t) for t in runs_real]
+    t_ideal = [statistics.median(t) for t in runs_ideal]
     tr, ti = statistics.median(t_real), statistics.median(t_ideal)
     rep.rows.append(Timing(REALISTIC_ROW, tr, 10 * per, loop.deviation(xs_real)))
     rep.realistic_ratio = tr / ti
     rep.realistic_pairs = [a / b for a, b in zip(t_real, t_ideal, strict=True)]
-    rep.realistic_fastest = fastest[0] / fastest[1]
+    rep.realistic_fastest = min(map(min, runs_real)) / min(map(min, runs_ideal))
 
 
 def _time_batch(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:

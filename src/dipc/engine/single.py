@@ -345,7 +345,7 @@ def _outputs(rows, measured):
     One allocation, not four: glibc returns the top of its heap to the system when more than its
     trim threshold (twice the largest block it has freed from a mapping) is free there, and the
     four arrays of a realistic run (1.1 MB at 10^4 samples) freed together crossed it, so every
-    run faulted its pages in afresh (about 200 page faults, 20 ns per step, in a loop of runs);
+    run of a loop faulted its pages in afresh (about 200 page faults per run, tested);
     a single block raises the threshold to its own size (``docs/performance.md``).  A record kept
     alone keeps the block alive (at most 14 floats per stored sample)."""
     blk = np.empty(rows * (14 if measured else 8))
