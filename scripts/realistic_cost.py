@@ -7,8 +7,8 @@ per variant, the variants interleaved, so that other processes on a shared machi
 comparison as little as possible.  Then two measurements of how the row is timed: the cost of one
 call apart from its steps (a 2-step run, smallest wall time of 300), and the minor page faults per
 run when the previous run's result is still held while the next one allocates its arrays, against
-dropping it at once (``resource.getrusage``); the bench's own procedure (10 pairs of 5 runs of the
-row and the ideal run, wall time), each side's spread and its CPU time.  Last, the loop alone: ``engine.run_one`` with its
+dropping it at once (``resource.getrusage``); the bench's own procedure (10 groups of 5 alternating
+pairs of single runs of the row and the ideal run, wall time), each side's spread and its CPU time.  Last, the loop alone: ``engine.run_one`` with its
 arrays allocated once, so that neither the call nor where the allocator puts fresh arrays enters,
 for the ideal run, the bench row, friction and lag only, and friction and lag with the sensor stage
 forced on and every sensor effect at zero (each pair of the four alternating in a process of its
@@ -108,32 +108,36 @@ def page_faults(cases) -> None:
 
 
 def bench_spread(cases) -> None:
-    """The bench's procedure (10 pairs of 5 runs of each side, wall time): each side's fastest,
-    median and slowest run, its median CPU time (``time.thread_time``: equal to the wall time when
-    the process is not descheduled), and the ratio of the medians against that of the fastest runs."""
+    """The bench's procedure (:func:`dipc.bench.paired_times`: 10 groups of 5 alternating pairs of
+    single runs, wall time): each side's fastest, median and slowest run, its median CPU time
+    (``time.thread_time``: equal to the wall time when the process is not descheduled), and the
+    ratio of the fastest runs (the bench's verdict) against the median of the pairs' ratios."""
     import statistics
 
+    from dipc.bench import paired_times
+
     ctrl, x0, zeros = dipc.DBSMC(), paper_x0(), np.zeros(N)
-    sides = {name: cases[name] for name in ("all (the bench row)", "ideal")}
-    times: dict[str, list[float]] = {name: [] for name in sides}
-    cpu: dict[str, list[float]] = {name: [] for name in sides}
-    for _ in range(10):
-        for name, (p, r) in sides.items():
-            for _ in range(5):
-                t, c = time.perf_counter(), time.thread_time()
-                engine.simulate_one(ctrl, x0, p, N, DT, 1, zeros, None, None, r, 1)
-                cpu[name].append(time.thread_time() - c)
-                times[name].append(time.perf_counter() - t)
-    print("the bench's procedure (10 pairs of 5 runs), ms per run:")
-    for name, ts in times.items():
+    names = ("all (the bench row)", "ideal")
+    run = {
+        name: (
+            lambda p=cases[name][0], r=cases[name][1]: engine.simulate_one(
+                ctrl, x0, p, N, DT, 1, zeros, None, None, r, 1
+            )
+        )
+        for name in names
+    }
+    pairs = paired_times(run[names[0]], run[names[1]], 10, 5)
+    print("the bench's procedure (10 groups of 5 alternating pairs), ms per run:")
+    for name, wall, cpu in ((names[0], pairs.a, pairs.a_cpu), (names[1], pairs.b, pairs.b_cpu)):
+        ts = [t for g in wall for t in g]
+        cs = [t for g in cpu for t in g]
         print(
             f"  {name}: fastest {min(ts) * 1e3:.3f}, median {statistics.median(ts) * 1e3:.3f}, "
-            f"slowest {max(ts) * 1e3:.3f}; median CPU time {statistics.median(cpu[name]) * 1e3:.3f}"
+            f"slowest {max(ts) * 1e3:.3f}; median CPU time {statistics.median(cs) * 1e3:.3f}"
         )
-    real, ideal = times.values()
     print(
-        f"  ratio of the medians {statistics.median(real) / statistics.median(ideal):.3f}, "
-        f"of the fastest runs {min(real) / min(ideal):.3f}"
+        f"  ratio of the fastest runs {pairs.fastest_ratio():.3f}, median of the pairs' ratios "
+        f"{pairs.median_ratio():.3f}, ratio of the medians {pairs.median('a') / pairs.median('b'):.3f}"
     )
 
 

@@ -27,8 +27,11 @@ def test_bench_quick_json(tmp_path, capsys):
     for name in NAMES + ["dbsmc", "lqr", "smc", "share 1 kHz", "share 10 kHz"]:
         assert name in text.out
     assert "[bench]" in text.err  # progress on stderr
-    assert "the ideal compiled step (alternating; target <= 1.5x), " in text.out
-    assert re.search(r"target <= 1\.5x\), \d+\.\d\dx by the fastest runs; pairs", text.out)
+    assert re.search(
+        r"\d\.\d{3}x the ideal compiled step by the fastest runs \(target <= 1\.5x: (met|NOT met)\); "
+        r"median of the \d+ alternating pairs \d\.\d{3}x; groups ",
+        text.out,
+    )
     assert "tune lqr itae (5 scenarios)" in text.out and "2000 evaluations in " in text.out
     assert "target <= 120 s on 2 cores" in text.out
 

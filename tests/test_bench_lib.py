@@ -47,10 +47,14 @@ def test_run_bench_rows_agree_with_the_reference():
     assert f"{TUNE_BUDGET} evaluations in {tt.projected(TUNE_BUDGET):.1f} s; target <= 120 s" in note
     assert rep.lanes_speedup() == pytest.approx(rep.row(LANES_ONE).seconds / rep.row("compiled-batch").seconds)
     assert [m for m, _ in rep.speedups("compiled")] == ["solve_ivp", "numpy", "compiled-batch"]
-    assert rep.realistic_ratio > 0 and rep.row("compiled-realistic").deviation > 0  # the realism changes the run
-    assert len(rep.realistic_pairs) == 10 and min(rep.realistic_pairs) <= rep.realistic_ratio <= max(
-        rep.realistic_pairs
+    assert rep.row("compiled-realistic").deviation > 0  # the realism changes the run
+    pairs, per = rep.realistic, rep.settings.compiled_repeats // 5  # 10 groups of `per` pairs
+    assert len(pairs.a) == len(pairs.b) == 10 and all(len(g) == per for g in pairs.a + pairs.b + pairs.a_cpu)
+    assert (
+        rep.row("compiled-realistic").seconds == pairs.median("a") and rep.row("compiled-realistic").repeats == 10 * per
     )
+    groups = pairs.group_ratios()
+    assert len(groups) == 10 and min(groups) <= pairs.median_ratio() <= max(groups) and pairs.fastest_ratio() > 0
     assert [c.controller for c in rep.laws] == ["dbsmc", "lqr", "smc", "none"]
     assert all(c.compiled_s > 0 and c.python_s > 0 for c in rep.laws)
 
@@ -65,9 +69,39 @@ def test_skip_names_the_study_rows():
     assert rep.extra == [] and rep.tune is None
 
 
-def test_realistic_pair_spread_flags_a_busy_machine():
-    from dipc.cli.bench import _pair_spread
+def _pairs(a, b):
+    from dipc.bench import Paired
 
-    assert _pair_spread([]) == ""
-    assert _pair_spread([1.60, 1.62, 1.65]) == "; pairs 1.60-1.65x"
-    assert "busy machine, rerun" in _pair_spread([1.55, 1.62, 1.90])
+    return Paired(a=a, b=b, a_cpu=a, b_cpu=b)
+
+
+def test_paired_statistics_of_known_times():
+    p = _pairs([[3.0, 6.0], [2.8, 3.2]], [[2.0, 2.0], [1.6, 2.0]])
+    assert p.fastest_ratio() == pytest.approx(2.8 / 1.6)
+    assert p.pair_ratios() == pytest.approx([1.5, 3.0, 1.75, 1.6])
+    assert p.median_ratio() == pytest.approx((1.6 + 1.75) / 2)
+    assert p.group_ratios() == pytest.approx([2.25, 1.675])
+    assert p.median("a") == pytest.approx(3.1) and p.median("b") == pytest.approx(2.0)
+
+
+def test_paired_times_alternate_the_order_and_time_each_run():
+    from dipc.bench import paired_times
+
+    calls = []
+    p = paired_times(lambda: calls.append("a"), lambda: calls.append("b"), 2, 3)
+    assert "".join(calls) == "abbaab" + "baabba"  # the order flips from pair to pair, across groups too
+    assert [len(g) for g in p.a + p.b + p.a_cpu + p.b_cpu] == [3] * 8
+    assert all(t >= 0 for g in p.a + p.b for t in g)
+
+
+def test_realistic_verdict_and_busy_machine(capsys):
+    from dipc.cli.bench import print_realistic
+
+    print_realistic(_pairs([[1.49, 1.60]] * 3, [[1.0, 1.05]] * 3))
+    out = capsys.readouterr().out
+    assert "1.490x the ideal compiled step by the fastest runs (target <= 1.5x: met)" in out
+    assert "median of the 6 alternating pairs" in out and "; groups 1.51-1.51x" in out and "rerun" not in out
+    print_realistic(_pairs([[1.52, 1.60], [1.60, 2.40]], [[1.0, 1.0], [1.0, 1.0]]))
+    out = capsys.readouterr().out
+    assert "1.520x the ideal compiled step by the fastest runs (target <= 1.5x: NOT met)" in out
+    assert "; groups 1.56-2.00x (they differ by more than 20 %: a busy machine, rerun)" in out

@@ -27,11 +27,12 @@ from the ZOH trajectory shows it).  They are extra rows, not in ``--json``.
 ``compiled-realistic``
     The compiled single run with every effect of ``docs/realism.md`` on at once
     (:data:`REALISTIC_FRICTION` in the plant, :func:`realistic`: actuator lag 5 ms, delay 2 ms,
-    sensor noise, differenced and low-pass filtered velocities, seed 1), alternating with the ideal
-    compiled run; the ratio of the two medians is printed (target: at most 1.5), and beside it
-    that of the fastest runs of each side (the cost of the code with the machine's noise least in
-    it: ``docs/performance.md``).  Its deviation column is the realism's effect on the trajectory,
-    not an error.
+    sensor noise, differenced and low-pass filtered velocities, seed 1), single runs alternating
+    with the ideal compiled run (:func:`dipc.bench.paired_times`).  The verdict is the ratio of the
+    two sides' fastest runs (target: at most :data:`REALISTIC_TARGET` = 1.5; why the fastest runs:
+    ``docs/performance.md``), printed with the median of the pairs' ratios.  Its time column is the
+    median of its runs, as for every row; its deviation column is the realism's effect on the
+    trajectory, not an error.
 ``compiled-batch``
     ``dipc.batch.simulate_batch`` of N copies (default 10^4), summaries only, on all cores, in
     lock-step lanes (SIMD across runs).  Alternating with it, the same batch with ``lanes=1``
@@ -71,7 +72,7 @@ from .model import (
     LongRun,
     Timing,
     median_time,
-    run_times,
+    paired_times,
     steps_of,
 )
 
@@ -240,8 +241,9 @@ def realistic():
 
 
 def _time_realistic(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
-    """Every effect on (friction, lag, delay, noise, differenced velocities), alternating with the
-    ideal compiled run (10 pairs of ``compiled_repeats / 5`` runs each)."""
+    """Every effect on (friction, lag, delay, noise, differenced velocities) against the ideal
+    compiled run: single runs alternating, 10 groups of ``compiled_repeats / 5`` pairs
+    (:func:`paired_times`)."""
     from .. import engine
 
     plant = loop.plant.replace(**REALISTIC_FRICTION)
@@ -255,18 +257,9 @@ def _time_realistic(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) ->
     # hand out fresh pages: 100-200 page faults per run, about 10 ns per step)
     xs_real = run_real()
     per = max(1, s.compiled_repeats // 5)
-    runs_real, runs_ideal = [], []  # each pair's run times
-    for i in range(10):
-        log(f"compiled-realistic: pair {i + 1}/10")
-        runs_real.append(run_times(run_real, per))
-        runs_ideal.append(run_times(loop.simulate_compiled, per))
-    t_real = [statistics.median(t) for t in runs_real]
-    t_ideal = [statistics.median(t) for t in runs_ideal]
-    tr, ti = statistics.median(t_real), statistics.median(t_ideal)
-    rep.rows.append(Timing(REALISTIC_ROW, tr, 10 * per, loop.deviation(xs_real)))
-    rep.realistic_ratio = tr / ti
-    rep.realistic_pairs = [a / b for a, b in zip(t_real, t_ideal, strict=True)]
-    rep.realistic_fastest = min(map(min, runs_real)) / min(map(min, runs_ideal))
+    pairs = paired_times(run_real, loop.simulate_compiled, 10, per, lambda m: log(f"compiled-realistic: {m}"))
+    rep.rows.append(Timing(REALISTIC_ROW, pairs.median("a"), 10 * per, loop.deviation(xs_real)))
+    rep.realistic = pairs
 
 
 def _time_batch(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:

@@ -29,12 +29,18 @@ __all__ = [
     "TuneTiming",
     "median_time",
     "run_times",
+    "REALISTIC_TARGET",
+    "Paired",
+    "paired_times",
 ]
 
 METHODS: tuple[str, ...] = ("python-control", "solve_ivp", "numpy", "compiled", "compiled-realistic", "compiled-batch")
 #: The friction of the realistic row's plant (fields of DIPCParams).
 REALISTIC_FRICTION = {"b0": 0.5, "b1": 0.002, "b2": 0.002, "cf0": 0.3, "cf1": 0.001, "cf2": 0.001}
 REALISTIC_ROW = "compiled-realistic"
+#: The realistic row's target (issue 10): at most this many times the ideal step, judged by the ratio
+#: of the two sides' fastest runs (:meth:`Paired.fastest_ratio`, ``docs/performance.md``).
+REALISTIC_TARGET = 1.5
 #: The control period of the benchmark [s] (1 kHz).
 DT = 1e-3
 LANES_ONE = "compiled-batch, lanes=1"
@@ -146,11 +152,9 @@ class BenchReport:
     skipped: dict[str, str] = field(default_factory=dict)
     laws: list[LawCost] = field(default_factory=list)
     lanes: int = 0
-    realistic_ratio: float | None = None
-    #: The realistic / ideal ratio of each alternating pair (their spread shows a busy machine).
-    realistic_pairs: list[float] = field(default_factory=list)
-    #: The ratio of the two fastest runs (printed beside the verdict, which is the medians').
-    realistic_fastest: float | None = None
+    #: The realistic row's alternating runs with the ideal compiled run (:func:`paired_times`; its
+    #: verdict: :meth:`Paired.fastest_ratio` against :data:`REALISTIC_TARGET`).
+    realistic: Paired | None = None
     numba_version: str = ""
     threads: int = 0
     long_run: LongRun | None = None
@@ -164,7 +168,7 @@ class BenchReport:
 
     def speedups(self, fast: str) -> list[tuple[str, float]]:
         """``(method, time of method / time of fast)`` for every other row of :data:`METHODS` (but the
-        realistic row: :attr:`realistic_ratio`)."""
+        realistic row: :attr:`realistic`)."""
         f = self.row(fast)
         others = [r for r in self.rows if r.method not in (fast, REALISTIC_ROW)]  # that one has its own ratio
         return [] if f is None else [(r.method, r.seconds / f.seconds) for r in others]
@@ -209,6 +213,66 @@ def run_times(fn: Callable[[], Any], repeats: int, label: str = "", log: Log | N
         fn()
         times.append(time.perf_counter() - t0)
     return times
+
+
+@dataclass(frozen=True)
+class Paired:
+    """Run times [s] of two functions ``a`` and ``b`` timed as alternating pairs, in groups
+    (:func:`paired_times`): ``a[g][j]`` and ``b[g][j]`` are the wall times of pair ``j`` of group
+    ``g``, ``a_cpu`` and ``b_cpu`` the CPU times of the thread in the same runs."""
+
+    a: list[list[float]]
+    b: list[list[float]]
+    a_cpu: list[list[float]]
+    b_cpu: list[list[float]]
+
+    @staticmethod
+    def _flat(groups: list[list[float]]) -> list[float]:
+        return [t for g in groups for t in g]
+
+    def fastest_ratio(self) -> float:
+        """``min(a) / min(b)``: the ratio of the two sides' fastest runs (the verdict of the
+        realistic row, ``docs/performance.md``)."""
+        return min(self._flat(self.a)) / min(self._flat(self.b))
+
+    def pair_ratios(self) -> list[float]:
+        """``a / b`` of each pair, group after group."""
+        return [x / y for x, y in zip(self._flat(self.a), self._flat(self.b), strict=True)]
+
+    def median_ratio(self) -> float:
+        """The median of :meth:`pair_ratios`."""
+        return statistics.median(self.pair_ratios())
+
+    def group_ratios(self) -> list[float]:
+        """The median pair ratio of each group (their spread shows a busy machine)."""
+        return [statistics.median(x / y for x, y in zip(ga, gb, strict=True)) for ga, gb in zip(self.a, self.b)]
+
+    def median(self, side: str) -> float:
+        """The median wall time of side ``"a"`` or ``"b"``."""
+        return statistics.median(self._flat(getattr(self, side)))
+
+
+def paired_times(a: Callable[[], Any], b: Callable[[], Any], groups: int, per: int, log: Log | None = None) -> Paired:
+    """Time ``a`` and ``b`` one run after the other, ``per`` pairs in each of ``groups`` groups, the
+    order flipped from pair to pair (``a b``, ``b a``, ...): the two runs of a pair see the machine
+    in the same state, and neither side always runs first."""
+    out: dict[str, list[list[float]]] = {k: [] for k in ("a", "b", "a_cpu", "b_cpu")}
+    fns = {"a": a, "b": b}
+    m = 0
+    for g in range(groups):
+        if log is not None:
+            log(f"group {g + 1}/{groups} of {per} pairs")
+        for k in out.values():
+            k.append([])
+        for _ in range(per):
+            for side in ("a", "b") if m % 2 == 0 else ("b", "a"):
+                c0, t0 = time.thread_time(), time.perf_counter()
+                fns[side]()
+                t1, c1 = time.perf_counter(), time.thread_time()
+                out[side][-1].append(t1 - t0)
+                out[side + "_cpu"][-1].append(c1 - c0)
+            m += 1
+    return Paired(**out)
 
 
 def median_time(fn: Callable[[], Any], repeats: int, label: str = "", log: Log | None = None) -> float:

@@ -129,13 +129,8 @@ def print_ratios(rep) -> None:
             f"compiled-batch lanes speed-up: {lanes:.2f}x vs {LANES_ONE} "
             f"(the two alternate, {rep.settings.repeats} calls each)"
         )
-    if rep.realistic_ratio is not None:
-        print(
-            f"compiled-realistic (friction, actuator lag, delay, sensor noise, differenced velocities): "
-            f"{rep.realistic_ratio:.2f}x the ideal compiled step (alternating; target <= 1.5x)"
-            + ("" if rep.realistic_fastest is None else f", {rep.realistic_fastest:.2f}x by the fastest runs")
-            + _pair_spread(rep.realistic_pairs)
-        )
+    if rep.realistic is not None:
+        print_realistic(rep.realistic)
     for fast in ("compiled", "compiled-batch"):
         ratios = rep.speedups(fast)
         if rep.row(fast) is not None and ratios:  # nothing to compare with when the slower rows were skipped
@@ -188,15 +183,30 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-#: Spread of the realistic row's pair ratios beyond which the bench says the machine was busy.
+def print_realistic(pairs) -> None:
+    """The realistic row's verdict (its fastest run against the ideal run's), the median of the
+    pairs' ratios and the spread of the groups' (``docs/performance.md``)."""
+    from ..bench import REALISTIC_TARGET
+
+    ratio = pairs.fastest_ratio()
+    verdict = "met" if ratio <= REALISTIC_TARGET else "NOT met"
+    print(
+        f"compiled-realistic (friction, actuator lag, delay, sensor noise, differenced velocities): "
+        f"{ratio:.3f}x the ideal compiled step by the fastest runs (target <= {REALISTIC_TARGET:g}x: {verdict}); "
+        f"median of the {len(pairs.pair_ratios())} alternating pairs {pairs.median_ratio():.3f}x"
+        + _group_spread(pairs.group_ratios())
+    )
+
+
+#: Spread of the realistic row's group ratios beyond which the bench says the machine was busy.
 BUSY_SPREAD = 1.2
 
 
-def _pair_spread(pairs: list[float]) -> str:
-    """``"; pairs LO-HIx"``, with a note to rerun when the pairs differ by more than :data:`BUSY_SPREAD`."""
-    if not pairs:
+def _group_spread(groups: list[float]) -> str:
+    """``"; groups LO-HIx"``, with a note to rerun when the groups differ by more than :data:`BUSY_SPREAD`."""
+    if not groups:
         return ""
-    lo, hi = min(pairs), max(pairs)
+    lo, hi = min(groups), max(groups)
     busy = hi / lo > BUSY_SPREAD
     note = f" (they differ by more than {100 * (BUSY_SPREAD - 1):.0f} %: a busy machine, rerun)" if busy else ""
-    return f"; pairs {lo:.2f}-{hi:.2f}x" + note
+    return f"; groups {lo:.2f}-{hi:.2f}x" + note
