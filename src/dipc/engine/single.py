@@ -152,6 +152,10 @@ def run_one(
     rec_y = ys.shape[0] > 0
     do_sum = summ.shape[0] > 0
     has_d = d_row.shape[0] > 0
+    # the in-kernel disturbance is called only when there is one: inlined, it takes a reference to
+    # ``dp`` (an atomic increment and decrement of its count, every step) that numba's pruning does
+    # not remove across its branches (docs/performance.md); + 0.0 is what it returns without one
+    has_dp = dp.shape[0] > 0
     # metric accumulators of the signals x0, phi1, phi2 (states 0, 2, 4), see acc_update
     A0 = acc_init(x[0])
     A1 = acc_init(x[2])
@@ -246,12 +250,12 @@ def run_one(
             dist = 0.0
             if has_d:
                 dist += d_row[k]
-            dist += disturbance(dp, seed, k, dt)
+            dist += disturbance(dp, seed, k, dt) if has_dp else 0.0
             ua = u_state + dist
         else:
             if has_d:
                 ua += d_row[k]
-            ua += disturbance(dp, seed, k, dt)
+            ua += disturbance(dp, seed, k, dt) if has_dp else 0.0
         if rec_u and grid:
             us[r] = ua
         if rec_uc and grid:
