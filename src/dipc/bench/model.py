@@ -245,7 +245,9 @@ class Paired:
 
     def group_ratios(self) -> list[float]:
         """The median pair ratio of each group (their spread shows a busy machine)."""
-        return [statistics.median(x / y for x, y in zip(ga, gb, strict=True)) for ga, gb in zip(self.a, self.b)]
+        return [
+            statistics.median(x / y for x, y in zip(ga, gb, strict=True)) for ga, gb in zip(self.a, self.b, strict=True)
+        ]
 
     def median(self, side: str) -> float:
         """The median wall time of side ``"a"`` or ``"b"``."""
