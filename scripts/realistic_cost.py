@@ -118,19 +118,15 @@ def bench_spread(cases) -> None:
 
     ctrl, x0, zeros = dipc.DBSMC(), paper_x0(), np.zeros(N)
     names = ("all (the bench row)", "ideal")
-    run = {
-        name: (
-            lambda p=cases[name][0], r=cases[name][1]: engine.simulate_one(
-                ctrl, x0, p, N, DT, 1, zeros, None, None, r, 1
-            )
-        )
-        for name in names
-    }
-    pairs = paired_times(run[names[0]], run[names[1]], 10, 5)
+
+    def runner(name):
+        p, r = cases[name]
+        return lambda: engine.simulate_one(ctrl, x0, p, N, DT, 1, zeros, None, None, r, 1)
+
+    pairs = paired_times(runner(names[0]), runner(names[1]), 10, 5)
     print("the bench's procedure (10 groups of 5 alternating pairs), ms per run:")
-    for name, wall, cpu in ((names[0], pairs.a, pairs.a_cpu), (names[1], pairs.b, pairs.b_cpu)):
-        ts = [t for g in wall for t in g]
-        cs = [t for g in cpu for t in g]
+    for name, side in zip(names, ("a", "b"), strict=True):
+        ts, cs = pairs.runs(side), pairs.runs(side + "_cpu")
         print(
             f"  {name}: fastest {min(ts) * 1e3:.3f}, median {statistics.median(ts) * 1e3:.3f}, "
             f"slowest {max(ts) * 1e3:.3f}; median CPU time {statistics.median(cs) * 1e3:.3f}"

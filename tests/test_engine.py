@@ -351,7 +351,7 @@ print(statistics.median(faults))
 def test_a_loop_of_realistic_runs_reuses_its_memory(tmp_path):
     """``simulate_one`` takes a run's records from one block (``single._outputs``): freed together,
     four arrays of 1.1 MB made glibc return the top of its heap each time, and every run of a loop
-    faulted some 200 pages in afresh (20 ns per step).  Fresh processes, since the allocator's
+    faulted some 200 pages in afresh.  Fresh processes, since the allocator's
     thresholds depend on the process's history; the control (the same records as four arrays)
     shows that the allocator of this machine does trim."""
 

@@ -226,18 +226,18 @@ class Paired:
     a_cpu: list[list[float]]
     b_cpu: list[list[float]]
 
-    @staticmethod
-    def _flat(groups: list[list[float]]) -> list[float]:
-        return [t for g in groups for t in g]
+    def runs(self, side: str) -> list[float]:
+        """Every run time of ``side`` (``"a"``, ``"b"``, ``"a_cpu"`` or ``"b_cpu"``), group after group."""
+        return [t for g in getattr(self, side) for t in g]
 
     def fastest_ratio(self) -> float:
         """``min(a) / min(b)``: the ratio of the two sides' fastest runs (the verdict of the
         realistic row, ``docs/performance.md``)."""
-        return min(self._flat(self.a)) / min(self._flat(self.b))
+        return min(self.runs("a")) / min(self.runs("b"))
 
     def pair_ratios(self) -> list[float]:
         """``a / b`` of each pair, group after group."""
-        return [x / y for x, y in zip(self._flat(self.a), self._flat(self.b), strict=True)]
+        return [x / y for x, y in zip(self.runs("a"), self.runs("b"), strict=True)]
 
     def median_ratio(self) -> float:
         """The median of :meth:`pair_ratios`."""
@@ -251,7 +251,7 @@ class Paired:
 
     def median(self, side: str) -> float:
         """The median wall time of side ``"a"`` or ``"b"``."""
-        return statistics.median(self._flat(getattr(self, side)))
+        return statistics.median(self.runs(side))
 
 
 def paired_times(a: Callable[[], Any], b: Callable[[], Any], groups: int, per: int, log: Log | None = None) -> Paired:

@@ -152,9 +152,7 @@ def run_one(
     rec_y = ys.shape[0] > 0
     do_sum = summ.shape[0] > 0
     has_d = d_row.shape[0] > 0
-    # the in-kernel disturbance is called only when there is one: inlined, it takes a reference to
-    # ``dp`` (an atomic increment and decrement of its count, every step) that numba's pruning does
-    # not remove across its branches (docs/performance.md); + 0.0 is what it returns without one
+    # the disturbance only when there is one: inlined, it counts references to dp in every step (docs/performance.md)
     has_dp = dp.shape[0] > 0
     # metric accumulators of the signals x0, phi1, phi2 (states 0, 2, 4), see acc_update
     A0 = acc_init(x[0])
