@@ -153,6 +153,21 @@ def test_quantisation_and_differenced_velocities():
     np.testing.assert_allclose(filt.y[1:, 3], filt.y[:-1, 3] + a * (raw - filt.y[:-1, 3]), rtol=1e-12, atol=1e-12)
 
 
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_differenced_velocity_is_the_difference_times_the_reciprocal(backend):
+    """The documented arithmetic, bit for bit on both paths: ``raw = (p_k - p_{k-1}) * (1 / dt)``
+    (the reciprocal rounded once, docs/realism.md), then ``v_k = v_{k-1} + a (raw - v_{k-1})``."""
+    dt, fc = 1e-3, 80.0
+    r = Realism(velocity="diff", velocity_cutoff=fc, noise_std=(1e-4, 0.0, 1e-4, 0.0, 1e-4, 0.0))
+    run = dipc.simulate(dipc.DBSMC(), X0, t_final=0.5, dt=dt, realism=r, seed=3, backend=backend)
+    a = r.packed(dt, 1, run.y.shape[0] - 1)[kernels.RL_ALPHA]
+    for col in (0, 2, 4):
+        p, v = run.y[:, col], run.y[:, col + 1]
+        raw = (p[1:] - p[:-1]) * (1.0 / dt)
+        assert np.array_equal(v[1:], v[:-1] + a * (raw - v[:-1]))
+        assert not np.array_equal(raw, (p[1:] - p[:-1]) / dt)  # the two roundings do differ somewhere
+
+
 def test_actuator_lag_and_slew_limit_exact():
     """A constant command: the applied force is the exact first-order response, the slew limit a ramp."""
 

@@ -9,6 +9,9 @@ measures the true state ``x_k``:
 * velocities: ``"true"``: ``x_vel + n_vel``; ``"diff"``: ``(p_k - p_{k-1}) / dt`` through the
   first-order low-pass ``v_k = v_{k-1} + a (raw - v_{k-1})``, ``a = 1 - exp(-2 pi f_c dt)``
   (``a = 1``: unfiltered); at ``k = 0`` the estimate starts at the initial state's velocities.
+  The quotient is computed as ``(p_k - p_{k-1}) * (1 / dt)``, the reciprocal rounded once: within
+  an ulp of the division, and three divisions fewer per sample in the compiled loop
+  (``docs/performance.md``).
 
 The noise ``n`` of sample ``k`` is Gaussian, one independent draw per component with the
 component's standard deviation: component ``c`` (state order ``x0, x0_dot, phi1, phi1_dot, phi2,
@@ -216,9 +219,10 @@ def sense(x, k, dt, rp, qp, n, mem, s1, c1, s2, c2):
             v0, v1, v2 = mem[3], mem[4], mem[5]
         else:
             a = rp[RL_ALPHA]
-            v0 = mem[3] + a * ((p0 - mem[0]) / dt - mem[3])
-            v1 = mem[4] + a * ((p1 - mem[1]) / dt - mem[4])
-            v2 = mem[5] + a * ((p2 - mem[2]) / dt - mem[5])
+            idt = 1.0 / dt  # loop-invariant: the compiled loop computes it once
+            v0 = mem[3] + a * ((p0 - mem[0]) * idt - mem[3])
+            v1 = mem[4] + a * ((p1 - mem[1]) * idt - mem[4])
+            v2 = mem[5] + a * ((p2 - mem[2]) * idt - mem[5])
     else:
         v0 = x[1] + n[1]
         v1 = x[3] + n[3]
