@@ -8,11 +8,13 @@ comparison as little as possible.  Then two measurements of how the row is timed
 call apart from its steps (a 2-step run, smallest wall time of 300), and the minor page faults per
 run when the previous run's result is still held while the next one allocates its arrays, against
 dropping it at once (``resource.getrusage``); the bench's own procedure (10 groups of 5 alternating
-pairs of single runs of the row and the ideal run, wall time), each side's spread and its CPU time.  Last, the loop alone: ``engine.run_one`` with its
-arrays allocated once, so that neither the call nor where the allocator puts fresh arrays enters,
-for the ideal run, the bench row, friction and lag only, and friction and lag with the sensor stage
-forced on and every sensor effect at zero (each pair of the four alternating in a process of its
-own; smallest CPU time of 36 runs).  Run: ``PYTHONPATH=src python scripts/realistic_cost.py``.
+pairs of single runs of the row and the ideal run, wall time; the row with the ideal run's records,
+then with its measured states recorded too), each side's spread and its CPU time.  Last, the loop
+alone: ``engine.run_one`` with its arrays allocated once, so that neither the call nor where the
+allocator puts fresh arrays enters,
+for the ideal run, the bench row, friction and lag only, friction and lag with the sensor stage
+forced on and every sensor effect at zero, and the bench row without the record of its measured
+states (each pair alternating in a process of its own; smallest CPU time of 36 runs).  Run: ``PYTHONPATH=src python scripts/realistic_cost.py``.
 """
 
 from __future__ import annotations
@@ -109,32 +111,35 @@ def page_faults(cases) -> None:
 
 def bench_spread(cases) -> None:
     """The bench's procedure (:func:`dipc.bench.paired_times`: 10 groups of 5 alternating pairs of
-    single runs, wall time): each side's fastest, median and slowest run, its median CPU time
-    (``time.thread_time``: equal to the wall time when the process is not descheduled), and the
-    ratio of the fastest runs (the bench's verdict) against the median of the pairs' ratios."""
+    single runs, wall time), the bench row recording what the ideal run records (the verdict's
+    records), then with its measured states recorded too: each side's fastest, median and slowest
+    run, its median CPU time (``time.thread_time``: equal to the wall time when the process is not
+    descheduled), and the ratio of the fastest runs (the bench's verdict) against the median of the
+    pairs' ratios."""
     import statistics
 
     from dipc.bench import paired_times
 
     ctrl, x0, zeros = dipc.DBSMC(), paper_x0(), np.zeros(N)
-    names = ("all (the bench row)", "ideal")
 
-    def runner(name):
+    def runner(name, measured=True):
         p, r = cases[name]
-        return lambda: engine.simulate_one(ctrl, x0, p, N, DT, 1, zeros, None, None, r, 1)
+        return lambda: engine.simulate_one(ctrl, x0, p, N, DT, 1, zeros, None, None, r, 1, measured=measured)
 
-    pairs = paired_times(runner(names[0]), runner(names[1]), 10, 5)
-    print("the bench's procedure (10 groups of 5 alternating pairs), ms per run:")
-    for name, side in zip(names, ("a", "b"), strict=True):
-        ts, cs = pairs.runs(side), pairs.runs(side + "_cpu")
+    for measured in (False, True):
+        row = "all (the bench row)" + (", measured states recorded too" if measured else ", the same records")
+        pairs = paired_times(runner("all (the bench row)", measured), runner("ideal"), 10, 5)
+        print(f"the bench's procedure (10 groups of 5 alternating pairs), ms per run, {row}:")
+        for name, side in zip(("the row", "ideal"), ("a", "b"), strict=True):
+            ts, cs = pairs.runs(side), pairs.runs(side + "_cpu")
+            print(
+                f"  {name}: fastest {min(ts) * 1e3:.3f}, median {statistics.median(ts) * 1e3:.3f}, "
+                f"slowest {max(ts) * 1e3:.3f}; median CPU time {statistics.median(cs) * 1e3:.3f}"
+            )
         print(
-            f"  {name}: fastest {min(ts) * 1e3:.3f}, median {statistics.median(ts) * 1e3:.3f}, "
-            f"slowest {max(ts) * 1e3:.3f}; median CPU time {statistics.median(cs) * 1e3:.3f}"
+            f"  ratio of the fastest runs {pairs.fastest_ratio():.3f}, median of the pairs' ratios "
+            f"{pairs.median_ratio():.3f}, ratio of the medians {pairs.median('a') / pairs.median('b'):.3f}"
         )
-    print(
-        f"  ratio of the fastest runs {pairs.fastest_ratio():.3f}, median of the pairs' ratios "
-        f"{pairs.median_ratio():.3f}, ratio of the medians {pairs.median('a') / pairs.median('b'):.3f}"
-    )
 
 
 _LOOP_ALONE = r"""
@@ -151,11 +156,11 @@ fr, r = dipc.DIPCParams().replace(**REALISTIC_FRICTION), realistic()
 lag = dipc.Realism(tau_u=r.tau_u)
 
 
-def args(p, real, stage=False):
+def args(p, real, stage=False, measured=True):
     rp = None if real is None else real.packed(DT, 1, N)
     if stage:
         rp[kernels.RL_SENSE] = 1.0  # the sensor stage on, every sensor effect 0
-    sensed = rp is not None and rp[kernels.RL_SENSE] != 0.0
+    sensed = measured and rp is not None and rp[kernels.RL_SENSE] != 0.0
     F = p.friction() if p.has_friction else None
     ys = np.empty((N + 2, 6)) if sensed else np.empty((0, 6))
     head = (kind, cp, np.asarray(paper_x0(), dtype=float), p.as_array(), F, rp, kernels.quantizing(rp), N, DT, 1)
@@ -166,6 +171,7 @@ def args(p, real, stage=False):
 cases = {
     "ideal": args(dipc.DIPCParams(), None), "the bench row": args(fr, r),
     "friction and lag": args(fr, lag), "friction, lag, empty sensor stage": args(fr, lag, stage=True),
+    "the bench row without its measured record": args(fr, r, measured=False),
 }
 pair = [sys.argv[1], sys.argv[2]]
 for name in pair:
@@ -189,7 +195,11 @@ def loop_alone() -> None:
 
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
     print("the loop alone (run_one, arrays allocated once), ns/step:")
-    for a, b in (("ideal", "the bench row"), ("friction and lag", "friction, lag, empty sensor stage")):
+    for a, b in (
+        ("ideal", "the bench row"),
+        ("friction and lag", "friction, lag, empty sensor stage"),
+        ("the bench row", "the bench row without its measured record"),
+    ):
         out = subprocess.run(
             [sys.executable, "-c", _LOOP_ALONE, a, b], env=env, capture_output=True, text=True, check=True
         )

@@ -55,6 +55,8 @@ def test_run_bench_rows_agree_with_the_reference():
     )
     groups = pairs.group_ratios()
     assert len(groups) == 10 and min(groups) <= pairs.median_ratio() <= max(groups) and pairs.fastest_ratio() > 0
+    both = rep.realistic_measured  # the same pairs with the realistic run's measured states recorded too
+    assert len(both.a) == 10 and all(len(g) == per for g in both.a + both.b) and both.fastest_ratio() > 0
     assert [c.controller for c in rep.laws] == ["dbsmc", "lqr", "smc", "none"]
     assert all(c.compiled_s > 0 and c.python_s > 0 for c in rep.laws)
 
@@ -99,9 +101,11 @@ def test_realistic_verdict_and_busy_machine(capsys):
 
     print_realistic(_pairs([[1.49, 1.60]] * 3, [[1.0, 1.05]] * 3))
     out = capsys.readouterr().out
-    assert "1.490x the ideal compiled step by the fastest runs (target <= 1.5x: met)" in out
+    assert "1.490x the ideal compiled step by the fastest runs, the same records (target <= 1.5x: met)" in out
     assert "median of the 6 alternating pairs" in out and "; groups 1.51-1.51x" in out and "rerun" not in out
-    print_realistic(_pairs([[1.52, 1.60], [1.60, 2.40]], [[1.0, 1.0], [1.0, 1.0]]))
+    assert "measured states" not in out
+    print_realistic(_pairs([[1.52, 1.60], [1.60, 2.40]], [[1.0, 1.0], [1.0, 1.0]]), _pairs([[1.55, 1.7]], [[1.0, 1.1]]))
     out = capsys.readouterr().out
-    assert "1.520x the ideal compiled step by the fastest runs (target <= 1.5x: NOT met)" in out
+    assert "1.520x the ideal compiled step by the fastest runs, the same records (target <= 1.5x: NOT met)" in out
+    assert "with its measured states recorded too (dipc.simulate's default): 1.550x by the fastest runs" in out
     assert "; groups 1.56-2.00x (they differ by more than 20 %: a busy machine, rerun)" in out

@@ -343,3 +343,17 @@ def test_random_configurations_agree_on_every_path():
         batch = simulate_batch(ctrl, x0[None, :], seeds=np.array([seed], dtype=np.uint64), **kw)
         assert batch.x_final[0].tobytes() == single.x[-1].tobytes()
         assert batch.status[0] == single.status
+
+
+def test_the_measured_record_is_optional_and_changes_nothing_else():
+    """``engine.simulate_one(..., measured=False)`` (the bench row's records): the same run, bit for
+    bit, without the measured states."""
+    from dipc import engine
+
+    plant = dipc.DIPCParams().replace(**FRICTION)
+    args = (dipc.DBSMC(), X0, plant, 500, 1e-3, 1, np.zeros(500), None, None, ALL_ON, 4)
+    with_y = engine.simulate_one(*args)
+    without = engine.simulate_one(*args, measured=False)
+    assert with_y[5] is not None and with_y[5].shape == with_y[0].shape and without[5] is None
+    for a, b in zip(with_y[:5], without[:5], strict=True):
+        assert np.array_equal(a, b)

@@ -28,9 +28,11 @@ from the ZOH trajectory shows it).  They are extra rows, not in ``--json``.
     The compiled single run with every effect of ``docs/realism.md`` on at once
     (:data:`REALISTIC_FRICTION` in the plant, :func:`realistic`: actuator lag 5 ms, delay 2 ms,
     sensor noise, differenced and low-pass filtered velocities, seed 1), single runs alternating
-    with the ideal compiled run (:func:`dipc.bench.paired_times`).  The verdict is the ratio of the
-    two sides' fastest runs (target: at most :data:`REALISTIC_TARGET` = 1.5; why the fastest runs:
-    ``docs/performance.md``), printed with the median of the pairs' ratios.  Its time column is the
+    with the ideal compiled run (:func:`dipc.bench.paired_times`), recording what that run records
+    (state, force, command).  The verdict is the ratio of the two sides' fastest runs (target: at
+    most :data:`REALISTIC_TARGET` = 1.5; why the fastest runs and these records:
+    ``docs/performance.md``), printed with the median of the pairs' ratios, then the same with the
+    measured states recorded as well (``dipc.simulate``'s default).  Its time column is the
     median of its runs, as for every row; its deviation column is the realism's effect on the
     trajectory, not an error.
 ``compiled-batch``
@@ -243,14 +245,16 @@ def realistic():
 def _time_realistic(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
     """Every effect on (friction, lag, delay, noise, differenced velocities) against the ideal
     compiled run: single runs alternating, 10 groups of ``compiled_repeats / 5`` pairs
-    (:func:`paired_times`)."""
+    (:func:`paired_times`), the realistic run recording what the ideal run records (the state, the
+    force, the command: the verdict); then the same with its measured states recorded as well."""
     from .. import engine
 
     plant = loop.plant.replace(**REALISTIC_FRICTION)
     real = realistic()
 
-    def run_real():
-        return engine.simulate_one(loop.ctrl, loop.x0, plant, loop.n, DT, 1, loop.zeros, None, None, real, 1)[0]
+    def run_real(measured: bool = False):
+        args = (loop.ctrl, loop.x0, plant, loop.n, DT, 1, loop.zeros, None, None, real, 1)
+        return engine.simulate_one(*args, measured=measured)[0]
 
     # compile / load, and the trajectory of the deviation column; the timed runs drop their result
     # at once, as the ideal row's do (holding it while the next run allocates made the allocator
@@ -260,6 +264,13 @@ def _time_realistic(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) ->
     pairs = paired_times(run_real, loop.simulate_compiled, 10, per, lambda m: log(f"compiled-realistic: {m}"))
     rep.rows.append(Timing(REALISTIC_ROW, pairs.median("a"), 10 * per, loop.deviation(xs_real)))
     rep.realistic = pairs
+    rep.realistic_measured = paired_times(
+        lambda: run_real(True),
+        loop.simulate_compiled,
+        10,
+        per,
+        lambda m: log(f"compiled-realistic, measured states too: {m}"),
+    )
 
 
 def _time_batch(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:

@@ -155,6 +155,8 @@ class BenchReport:
     #: The realistic row's alternating runs with the ideal compiled run (:func:`paired_times`; its
     #: verdict: :meth:`Paired.fastest_ratio` against :data:`REALISTIC_TARGET`).
     realistic: Paired | None = None
+    #: The same with the realistic run's measured states recorded as well (printed beside the verdict).
+    realistic_measured: Paired | None = None
     numba_version: str = ""
     threads: int = 0
     long_run: LongRun | None = None

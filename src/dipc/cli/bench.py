@@ -130,7 +130,7 @@ def print_ratios(rep) -> None:
             f"(the two alternate, {rep.settings.repeats} calls each)"
         )
     if rep.realistic is not None:
-        print_realistic(rep.realistic)
+        print_realistic(rep.realistic, rep.realistic_measured)
     for fast in ("compiled", "compiled-batch"):
         ratios = rep.speedups(fast)
         if rep.row(fast) is not None and ratios:  # nothing to compare with when the slower rows were skipped
@@ -183,19 +183,26 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def print_realistic(pairs) -> None:
-    """The realistic row's verdict (its fastest run against the ideal run's), the median of the
-    pairs' ratios and the spread of the groups' (``docs/performance.md``)."""
+def print_realistic(pairs, measured=None) -> None:
+    """The realistic row's verdict (its fastest run against the ideal run's, both recording the state,
+    the force and the command), the median of the pairs' ratios and the spread of the groups'; then,
+    given ``measured``, the same two ratios with the measured states recorded too (``docs/performance.md``)."""
     from ..bench import REALISTIC_TARGET
 
     ratio = pairs.fastest_ratio()
     verdict = "met" if ratio <= REALISTIC_TARGET else "NOT met"
     print(
         f"compiled-realistic (friction, actuator lag, delay, sensor noise, differenced velocities): "
-        f"{ratio:.3f}x the ideal compiled step by the fastest runs (target <= {REALISTIC_TARGET:g}x: {verdict}); "
+        f"{ratio:.3f}x the ideal compiled step by the fastest runs, the same records "
+        f"(target <= {REALISTIC_TARGET:g}x: {verdict}); "
         f"median of the {len(pairs.pair_ratios())} alternating pairs {pairs.median_ratio():.3f}x"
         + _group_spread(pairs.group_ratios())
     )
+    if measured is not None:
+        print(
+            f"  with its measured states recorded too (dipc.simulate's default): {measured.fastest_ratio():.3f}x "
+            f"by the fastest runs, median of the pairs {measured.median_ratio():.3f}x"
+        )
 
 
 #: Spread of the realistic row's group ratios beyond which the bench says the machine was busy.

@@ -22,15 +22,7 @@ from .cache import jit
 from .noise import disturbance
 from .summaries import acc_init, acc_update, u_update, write_summary
 
-__all__ = [
-    "supports",
-    "controller_spec",
-    "rk4",
-    "rk4_step",
-    "failure_code",
-    "run_one",
-    "simulate_one",
-]
+__all__ = ["supports", "controller_spec", "rk4", "rk4_step", "failure_code", "run_one", "simulate_one"]
 
 
 def supports(controller) -> bool:
@@ -344,12 +336,11 @@ _EMPTY2 = np.empty((0, 6))
 def _outputs(rows, measured):
     """The run's records ``(xs, us, ucs, ys)`` (``ys`` empty unless ``measured``), views of one block.
 
-    One allocation, not four: glibc returns the top of its heap to the system when more than its
-    trim threshold (twice the largest block it has freed from a mapping) is free there, and the
-    four arrays of a realistic run (1.1 MB at 10^4 samples) freed together crossed it, so every
-    run of a loop faulted its pages in afresh (about 200 page faults per run, tested);
-    a single block raises the threshold to its own size (``docs/performance.md``).  A record kept
-    alone keeps the block alive (at most 14 floats per stored sample)."""
+    One allocation, not four: glibc returns the top of its heap to the system when more than its trim
+    threshold (twice the largest block it has freed from a mapping) is free there, and the four arrays
+    of a realistic run (1.1 MB at 10^4 samples) freed together crossed it: every run of a loop faulted
+    its pages in afresh (about 200 faults per run, tested).  One block raises the threshold to its own
+    size (``docs/performance.md``); a record kept alone keeps it alive (<= 14 floats per sample)."""
     blk = np.empty(rows * (14 if measured else 8))
     xs = blk[: 6 * rows].reshape(rows, 6)
     us = blk[6 * rows : 7 * rows]
@@ -358,18 +349,20 @@ def _outputs(rows, measured):
     return xs, us, ucs, ys
 
 
-def simulate_one(controller, x0, params, n, dt, substeps, d, u_max, track_limit, realism=None, seed=0, record_every=1):
+def simulate_one(
+    controller, x0, params, n, dt, substeps, d, u_max, track_limit, realism=None, seed=0, record_every=1, measured=True
+):
     """Compiled counterpart of the numpy loop of :func:`dipc.simulate` (same arguments and returns).
 
     ``d``: the disturbance samples (``n``, or 0 for none).  Stores every ``record_every``-th sample
     and the last one (:func:`dipc.runargs.recorded_samples`): returns ``(xs, us, ucs, code, k_last,
     ys)`` with one row per stored sample; ``ys``: the measured states when ``realism`` has a sensor
-    effect, else ``None``.
+    effect and ``measured`` (default), else ``None`` (the same run, without that record).
     """
     kind, cp = controller_spec(controller)
     rows = n // record_every + 2  # the grid and a tail row for an off-grid last sample
     rp = None if realism is None or realism.is_ideal else realism.packed(dt, substeps, n)
-    xs, us, ucs, ys = _outputs(rows, rp is not None and realism.has_sensor)
+    xs, us, ucs, ys = _outputs(rows, measured and rp is not None and realism.has_sensor)
     args = (
         kind,
         cp,
