@@ -203,7 +203,7 @@ def simulate(
     if realism is not None and not isinstance(realism, Realism):
         raise ValueError(f"realism must be a dipc.Realism, got {type(realism).__name__}")
     if realism is not None:
-        realism.packed(dt, substeps, n)  # validates the delay against dt and the run
+        realism.delay_periods(dt, n)  # the delay against dt and the run, before anything runs
     extra = 0 if disturbance is None else n
     check_storage((n // record_every + 2) * _FLOATS_PER_SAMPLE + extra, _STORAGE_HINT)
     d = np.empty(0) if disturbance is None else sample_disturbance(disturbance, np.arange(n) * dt, seed, dt)
