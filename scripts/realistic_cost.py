@@ -11,10 +11,10 @@ dropping it at once (``resource.getrusage``); the bench's own procedure (10 grou
 pairs of single runs of the row and the ideal run, wall time; the row with the ideal run's records,
 then with its measured states recorded too), each side's spread and its CPU time.  Last, the loop
 alone: ``engine.run_one`` with its arrays allocated once, so that neither the call nor where the
-allocator puts fresh arrays enters,
-for the ideal run, the bench row, friction and lag only, friction and lag with the sensor stage
-forced on and every sensor effect at zero, and the bench row without the record of its measured
-states (each pair alternating in a process of its own; smallest CPU time of 36 runs).  Run: ``PYTHONPATH=src python scripts/realistic_cost.py``.
+allocator puts fresh arrays enters, for the ideal run, the bench row, friction and lag only,
+friction and lag with the sensor stage forced on and every sensor effect at zero, and the bench
+row without the record of its measured states (each pair alternating in a process of its own;
+smallest CPU time of 36 runs).  Run: ``PYTHONPATH=src python scripts/realistic_cost.py``.
 """
 
 from __future__ import annotations

@@ -219,7 +219,7 @@ def sense(x, k, dt, rp, qp, n, mem, s1, c1, s2, c2):
             v0, v1, v2 = mem[3], mem[4], mem[5]
         else:
             a = rp[RL_ALPHA]
-            idt = 1.0 / dt  # loop-invariant: the compiled loop computes it once
+            idt = 1.0 / dt  # the same number every sample (one rounding, the documented arithmetic)
             v0 = mem[3] + a * ((p0 - mem[0]) * idt - mem[3])
             v1 = mem[4] + a * ((p1 - mem[1]) * idt - mem[4])
             v2 = mem[5] + a * ((p2 - mem[2]) * idt - mem[5])
