@@ -28,13 +28,13 @@ def test_bench_quick_json(tmp_path, capsys):
         assert name in text.out
     assert "[bench]" in text.err  # progress on stderr
     assert re.search(
-        r"\d\.\d{3}x the ideal compiled step by the fastest runs, the same records \(target <= 1\.5x: (met|NOT met)\); "
+        r"\d\.\d{3}x the ideal compiled step by the fastest runs, the same records; "
         r"median of the \d+ alternating pairs \d\.\d{3}x; groups ",
         text.out,
     )
     assert re.search(r"with its measured states recorded too \(dipc\.simulate's default\): \d\.\d{3}x by", text.out)
     assert "tune lqr itae (5 scenarios)" in text.out and "2000 evaluations in " in text.out
-    assert "target <= 120 s on 2 cores" in text.out
+    assert "target" not in text.out and not re.search(r"\bmet\b", text.out)  # measurements and ratios, no verdicts
 
 
 def test_bench_sizes_and_skip(tmp_path):

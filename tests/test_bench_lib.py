@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 from dipc.bench import LANES_ONE, METHODS, TUNE_BUDGET, BenchSettings, run_bench, steps_of
@@ -44,7 +46,8 @@ def test_run_bench_rows_agree_with_the_reference():
     assert (tt.evaluations, tt.generations) == (1 + 4 * 9, 4) and tt.wall > 0
     assert tt.projected(TUNE_BUDGET) == pytest.approx(TUNE_BUDGET * tt.wall / tt.evaluations)
     note = rep.row(tune).note
-    assert f"{TUNE_BUDGET} evaluations in {tt.projected(TUNE_BUDGET):.1f} s; target <= 120 s" in note
+    assert f"{TUNE_BUDGET} evaluations in {tt.projected(TUNE_BUDGET):.1f} s; not in --json" in note
+    assert all("target" not in r.note for r in rep.extra)  # measurements, no verdicts
     assert rep.lanes_speedup() == pytest.approx(rep.row(LANES_ONE).seconds / rep.row("compiled-batch").seconds)
     assert [m for m, _ in rep.speedups("compiled")] == ["solve_ivp", "numpy", "compiled-batch"]
     assert rep.row("compiled-realistic").deviation > 0  # the realism changes the run
@@ -96,16 +99,18 @@ def test_paired_times_alternate_the_order_and_time_each_run():
     assert all(t >= 0 for g in p.a + p.b for t in g)
 
 
-def test_realistic_verdict_and_busy_machine(capsys):
+def test_realistic_ratios_and_busy_machine(capsys):
     from dipc.cli.bench import print_realistic
 
     print_realistic(_pairs([[1.49, 1.60]] * 3, [[1.0, 1.05]] * 3))
     out = capsys.readouterr().out
-    assert "1.490x the ideal compiled step by the fastest runs, the same records (target <= 1.5x: met)" in out
+    assert "1.490x the ideal compiled step by the fastest runs, the same records; median" in out
+    assert "target" not in out and not re.search(r"\bmet\b", out)
     assert "median of the 6 alternating pairs" in out and "; groups 1.51-1.51x" in out and "rerun" not in out
     assert "measured states" not in out
     print_realistic(_pairs([[1.52, 1.60], [1.60, 2.40]], [[1.0, 1.0], [1.0, 1.0]]), _pairs([[1.55, 1.7]], [[1.0, 1.1]]))
     out = capsys.readouterr().out
-    assert "1.520x the ideal compiled step by the fastest runs, the same records (target <= 1.5x: NOT met)" in out
+    assert "1.520x the ideal compiled step by the fastest runs, the same records; median" in out
+    assert "target" not in out and not re.search(r"\bmet\b", out)
     assert "with its measured states recorded too (dipc.simulate's default): 1.550x by the fastest runs" in out
     assert "; groups 1.56-2.00x (they differ by more than 20 %: a busy machine, rerun)" in out

@@ -1,12 +1,12 @@
 """The benchmark behind ``dipc bench``: the same closed loop timed five ways, each controller's cost
-per evaluation, and the study rows (a region-of-attraction grid, a few generations of a tuning run)
-against their targets.  The command parses its options, calls :func:`run_bench` and prints the
+per evaluation, and the study rows (a region-of-attraction grid, a few generations of a tuning run).
+The command parses its options, calls :func:`run_bench` and prints the
 :class:`BenchReport`; every loop and every timing lives in this package:
 
 * :mod:`.model`: the settings, the rows and the report (data only);
 * :mod:`.loops`: the closed loop timed by python-control, solve_ivp, numpy, compiled (ideal and
   realistic) and the batch, the long run, the controllers' costs (what each method is: there);
-* :mod:`.studies`: the ``roa`` and ``tune`` rows and their targets.
+* :mod:`.studies`: the ``roa`` and ``tune`` rows.
 """
 
 from __future__ import annotations

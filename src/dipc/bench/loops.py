@@ -29,9 +29,8 @@ from the ZOH trajectory shows it).  They are extra rows, not in ``--json``.
     (:data:`REALISTIC_FRICTION` in the plant, :func:`realistic`: actuator lag 5 ms, delay 2 ms,
     sensor noise, differenced and low-pass filtered velocities, seed 1), single runs alternating
     with the ideal compiled run (:func:`dipc.bench.paired_times`), recording what that run records
-    (state, force, command).  The verdict is the ratio of the two sides' fastest runs (target: at
-    most :data:`REALISTIC_TARGET` = 1.5; why the fastest runs and these records:
-    ``docs/performance.md``), printed with the median of the pairs' ratios, then the same with the
+    (state, force, command).  It prints the ratio of the two sides' fastest runs (why the fastest
+    runs and these records: ``docs/performance.md``) with the median of the pairs' ratios, then the same with the
     measured states recorded as well (``dipc.simulate``'s default).  Its time column is the
     median of its runs, as for every row; its deviation column is the realism's effect on the
     trajectory, not an error.
@@ -246,7 +245,7 @@ def _time_realistic(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) ->
     """Every effect on (friction, lag, delay, noise, differenced velocities) against the ideal
     compiled run: single runs alternating, 10 groups of ``compiled_repeats / 5`` pairs
     (:func:`paired_times`), the realistic run recording what the ideal run records (the state, the
-    force, the command: the verdict); then the same with its measured states recorded as well."""
+    force, the command: the printed ratio); then the same with its measured states recorded as well."""
     from .. import engine
 
     plant = loop.plant.replace(**REALISTIC_FRICTION)

@@ -38,8 +38,9 @@ METHODS: tuple[str, ...] = ("python-control", "solve_ivp", "numpy", "compiled", 
 #: The friction of the realistic row's plant (fields of DIPCParams).
 REALISTIC_FRICTION = {"b0": 0.5, "b1": 0.002, "b2": 0.002, "cf0": 0.3, "cf1": 0.001, "cf2": 0.001}
 REALISTIC_ROW = "compiled-realistic"
-#: The realistic row's target (issue 10): at most this many times the ideal step, judged by the ratio
-#: of the two sides' fastest runs (:meth:`Paired.fastest_ratio`, ``docs/performance.md``).
+#: The realistic row's development target (issue 10, not printed by ``dipc bench``): at most this many
+#: times the ideal step, by the ratio of the two sides' fastest runs (:meth:`Paired.fastest_ratio`,
+#: ``docs/performance.md``).
 REALISTIC_TARGET = 1.5
 #: The control period of the benchmark [s] (1 kHz).
 DT = 1e-3
@@ -153,9 +154,9 @@ class BenchReport:
     laws: list[LawCost] = field(default_factory=list)
     lanes: int = 0
     #: The realistic row's alternating runs with the ideal compiled run (:func:`paired_times`; its
-    #: verdict: :meth:`Paired.fastest_ratio` against :data:`REALISTIC_TARGET`).
+    #: ratio: :meth:`Paired.fastest_ratio`).
     realistic: Paired | None = None
-    #: The same with the realistic run's measured states recorded as well (printed beside the verdict).
+    #: The same with the realistic run's measured states recorded as well (printed under that ratio).
     realistic_measured: Paired | None = None
     numba_version: str = ""
     threads: int = 0
@@ -233,8 +234,8 @@ class Paired:
         return [t for g in getattr(self, side) for t in g]
 
     def fastest_ratio(self) -> float:
-        """``min(a) / min(b)``: the ratio of the two sides' fastest runs (the verdict of the
-        realistic row, ``docs/performance.md``)."""
+        """``min(a) / min(b)``: the ratio of the two sides' fastest runs (the realistic row's
+        ratio, ``docs/performance.md``)."""
         return min(self.runs("a")) / min(self.runs("b"))
 
     def pair_ratios(self) -> list[float]:

@@ -1,16 +1,16 @@
-"""The study rows of ``dipc bench``, each against its target on 2 cores (printed, not in ``--json``).
+"""The study rows of ``dipc bench`` (printed, not in ``--json``).
 
 ``roa``
     ``dipc roa``'s default grid (101 x 101 of phi1, phi2 in [-0.5, 0.5] rad) at the bench horizon,
-    one controller at a time, through the sweep runner: target <= 5 s per controller.
+    one controller at a time, through the sweep runner: the seconds per grid.
 ``tune``
     The real tuning problem of ``dipc tune --controller lqr --cost itae`` with its defaults (the
     50-scenario set of scenario seed 0, the LQR start, CMA-ES seed 0) at the bench horizon (10 s by
     default, the tuner's): :data:`TUNE_GENERATIONS` CMA-ES generations after the start, through
     :func:`dipc.tuning.tune` (history written to a temporary directory, as ``dipc tune`` does),
     after one evaluation of the same set over a short horizon (compile / load).  It reports the
-    seconds per evaluation and their projection to :data:`TUNE_BUDGET` evaluations against
-    :data:`TUNE_TARGET_S` (the target of issue 12: 2000 evaluations over 50 scenarios in 2 minutes).
+    seconds per evaluation and their projection to :data:`TUNE_BUDGET` evaluations (the development
+    target of issue 12, :data:`TUNE_TARGET_S`, not printed: 2000 evaluations over 50 scenarios in 2 minutes).
     The projection assumes the later generations cost what the first ones do (runs that fail end
     early, so a population that fails less costs more).  ``--quick``: 5 scenarios, one generation.
 """
@@ -24,7 +24,8 @@ from .model import BenchReport, BenchSettings, Log, Timing, TuneTiming
 
 __all__ = ["time_roa", "time_tune", "TUNE_BUDGET", "TUNE_TARGET_S", "TUNE_GENERATIONS", "TUNE_SCENARIOS"]
 
-#: The tuning target: ``TUNE_BUDGET`` evaluations over ``TUNE_SCENARIOS`` scenarios in ``TUNE_TARGET_S``.
+#: The tuning row's projection: ``TUNE_BUDGET`` evaluations over ``TUNE_SCENARIOS`` scenarios; the
+#: development target (issue 12, not printed): in ``TUNE_TARGET_S``.
 TUNE_BUDGET = 2000
 TUNE_SCENARIOS = 50
 TUNE_TARGET_S = 120.0
@@ -44,7 +45,7 @@ def time_roa(s: BenchSettings, rep: BenchReport, log: Log) -> None:
         t0 = time.perf_counter()
         roa_grid({name: c}, shape=shape, t_final=s.t_final)
         wall = time.perf_counter() - t0
-        note = f"{wall:.2f} s for the grid; target <= 5 s on 2 cores; not in --json"
+        note = f"{wall:.2f} s for the grid; not in --json"
         rep.extra.append(Timing(f"roa {shape[0]}x{shape[1]} ({name})", wall / (shape[0] * shape[1]), 1, 0.0, note))
 
 
@@ -77,8 +78,7 @@ def time_tune(s: BenchSettings, rep: BenchReport, log: Log) -> None:
     proj = tt.projected(TUNE_BUDGET)
     note = (
         f"{tt.per_evaluation * 1e3:.1f} ms per evaluation ({tt.evaluations} in {gens} generations, {wall:.2f} s); "
-        f"{TUNE_BUDGET} evaluations in {proj:.1f} s; target <= {TUNE_TARGET_S:g} s on 2 cores "
-        f"({proj / TUNE_TARGET_S:.2f}x); not in --json"
+        f"{TUNE_BUDGET} evaluations in {proj:.1f} s; not in --json"
     )
     runs = tt.evaluations * scenarios
     rep.extra.append(Timing(f"tune lqr itae ({scenarios} scenarios)", wall / runs, tt.evaluations, 0.0, note))

@@ -21,7 +21,7 @@ def register(sub) -> None:
         "control at 1 kHz) with python-control, scipy solve_ivp, dipc's numpy path, dipc's compiled "
         "path and the compiled batch, in one process; print median times, ns per step, "
         "trajectory-steps per second and ratios, and each controller's cost per evaluation; then the "
-        "study rows against their targets: dipc roa's default grid (roa) and a few CMA-ES generations of "
+        "study rows: dipc roa's default grid (roa) and a few CMA-ES generations of "
         "dipc tune --controller lqr --cost itae over 50 scenarios, projected to 2000 evaluations (tune).",
         epilog="Example: dipc bench --json bench.json",
     )
@@ -184,17 +184,12 @@ def run(args: argparse.Namespace) -> int:
 
 
 def print_realistic(pairs, measured=None) -> None:
-    """The realistic row's verdict (its fastest run against the ideal run's, both recording the state,
+    """The realistic row's ratios: its fastest run against the ideal run's (both recording the state,
     the force and the command), the median of the pairs' ratios and the spread of the groups'; then,
     given ``measured``, the same two ratios with the measured states recorded too (``docs/performance.md``)."""
-    from ..bench import REALISTIC_TARGET
-
-    ratio = pairs.fastest_ratio()
-    verdict = "met" if ratio <= REALISTIC_TARGET else "NOT met"
     print(
         f"compiled-realistic (friction, actuator lag, delay, sensor noise, differenced velocities): "
-        f"{ratio:.3f}x the ideal compiled step by the fastest runs, the same records "
-        f"(target <= {REALISTIC_TARGET:g}x: {verdict}); "
+        f"{pairs.fastest_ratio():.3f}x the ideal compiled step by the fastest runs, the same records; "
         f"median of the {len(pairs.pair_ratios())} alternating pairs {pairs.median_ratio():.3f}x"
         + _group_spread(pairs.group_ratios())
     )
