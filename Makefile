@@ -6,7 +6,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: install reproduce reproduce-quick lint test bench clean
+.PHONY: install reproduce reproduce-quick lint test test-fast bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -27,7 +27,11 @@ lint: $(STAMP)
 	$(BIN)/ruff format --check src tests scripts
 
 test: $(STAMP) lint
-	MPLBACKEND=Agg $(BIN)/python -m pytest -q
+	MPLBACKEND=Agg $(BIN)/python -m pytest -q --durations=15
+
+# the edit loop: lint, then the tests but the slow ones and the implementation checks (make test runs all)
+test-fast: $(STAMP) lint
+	MPLBACKEND=Agg $(BIN)/python -m pytest -q -m "not impl and not slow"
 
 bench: $(STAMP)
 	$(BIN)/dipc bench

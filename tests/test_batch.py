@@ -303,6 +303,7 @@ def _packed_multiplies(tmp_path, *argv):
     return packed, scalar
 
 
+@pytest.mark.impl
 def test_lanes_kernel_is_vectorised(tmp_path):
     """The point of the lanes driver: LLVM turns the RK4 and law loops into packed (SIMD) code,
     which needs the raised inlining threshold (with LLVM's default the loops stay scalar)."""

@@ -218,6 +218,7 @@ print(repr(float(np.max(np.abs(a - b)))), engine.SOURCE_KEY)
 
 
 @pytest.mark.slow
+@pytest.mark.impl
 def test_edit_of_kernels_invalidates_compiled_cache(tmp_path):
     """A changed kernel (the engine untouched) must not reuse the cached machine code."""
     pkg = tmp_path / "src" / "dipc"
@@ -294,6 +295,7 @@ print(" ".join(sorted(set(re.findall(r"movabsq\\s+\\$_ZN4dipc\\d+(\\w+?)B\\d", a
 """
 
 
+@pytest.mark.impl
 @pytest.mark.parametrize("how", ["engine", "plain"])
 def test_a_direct_call_of_an_engine_function_compiles_inlined(tmp_path, how):
     """Every compilation of an engine function raises LLVM's inlining threshold (cache.with_inlining),
@@ -347,6 +349,7 @@ print(statistics.median(faults))
 """
 
 
+@pytest.mark.impl
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's allocator and ru_minflt")
 def test_a_loop_of_realistic_runs_reuses_its_memory(tmp_path):
     """``simulate_one`` takes a run's records from one block (``single._outputs``): freed together,
