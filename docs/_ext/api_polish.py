@@ -1,0 +1,109 @@
+"""Sphinx extension: small fixes to the generated API reference.
+
+* **A module shadowed by a re-export.**  ``dipc/__init__.py`` imports the function
+  ``dipc.simulate.simulate`` as ``dipc.simulate``, which hides the module of the same name from
+  attribute lookup; autosummary resolves ``dipc.simulate`` by attribute first and would write the
+  module's page as the function's.  Here a name that is an importable module resolves to the module.
+* **Links to re-exported names.**  Each object is documented once, on the page of the module that
+  defines it (``dipc.controllers.dbsmc.DBSMC``); a reference to the name users import
+  (``:class:`dipc.DBSMC```) is resolved through the object's ``__module__`` and ``__qualname__`` to
+  that page.
+* **Long values.**  A module constant's value is shown in its signature; a repr longer than
+  ``api_polish_max_value`` characters (a table of criteria) is cut, with an ellipsis.
+* ``Bases: object`` is not shown.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import inspect
+from types import ModuleType
+
+from docutils import nodes
+from sphinx import addnodes
+
+__all__ = ["setup"]
+
+
+def _is_module(name: str) -> bool:
+    try:
+        return importlib.util.find_spec(name) is not None
+    except (ImportError, ValueError, AttributeError):
+        return False
+
+
+def _prefer_modules(import_by_name):
+    def wrapped(name: str, *args, **kwargs):
+        obj, parent, modname = import_by_name(name, *args, **kwargs)
+        if not isinstance(obj, ModuleType) and _is_module(name):
+            return importlib.import_module(name), None, name
+        return obj, parent, modname
+
+    wrapped.__wrapped__ = import_by_name
+    return wrapped
+
+
+def _lookup(target: str):
+    """The object ``target`` (``pkg.mod.Name`` or ``pkg.Name.attr``) names, or None."""
+    parts = target.split(".")
+    for i in range(len(parts) - 1, 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:i]))
+        except ImportError:
+            continue
+        try:
+            for part in parts[i:]:
+                obj = getattr(obj, part)
+        except AttributeError:
+            return None
+        return obj
+    return None
+
+
+def _resolve_reexport(app, env, node, contnode):
+    if node.get("refdomain") != "py":
+        return None
+    target = node.get("reftarget", "")
+    if "." not in target or not target.startswith("dipc"):
+        return None
+    obj = _lookup(target)
+    if obj is None or not (inspect.isclass(obj) or inspect.isroutine(obj)):
+        return None
+    module, qualname = getattr(obj, "__module__", None), getattr(obj, "__qualname__", None)
+    if not module or not qualname or f"{module}.{qualname}" == target:
+        return None
+    domain = env.get_domain("py")
+    return domain.resolve_xref(
+        env, node["refdoc"], app.builder, node["reftype"], f"{module}.{qualname}", node, contnode
+    )
+
+
+def _drop_object_base(app, name, obj, options, bases) -> None:
+    bases[:] = [b for b in bases if b is not object]
+
+
+def _shorten_values(app, doctree) -> None:
+    limit = app.config.api_polish_max_value
+    for desc in doctree.findall(addnodes.desc):
+        if desc.get("objtype") not in ("data", "attribute"):
+            continue
+        for annotation in desc.findall(addnodes.desc_annotation):
+            if not any(isinstance(c, addnodes.desc_sig_punctuation) and c.astext() == "=" for c in annotation):
+                continue
+            for text in list(annotation.findall(nodes.Text)):
+                value = str(text)
+                if len(value) > limit:
+                    text.parent.replace(text, nodes.Text(value[:limit].rstrip() + " …"))
+
+
+def setup(app):
+    import sphinx.ext.autosummary as autosummary
+
+    app.add_config_value("api_polish_max_value", 120, "env", int)
+    if not hasattr(autosummary._import_by_name, "__wrapped__"):
+        autosummary._import_by_name = _prefer_modules(autosummary._import_by_name)
+    app.connect("missing-reference", _resolve_reexport)
+    app.connect("autodoc-process-bases", _drop_object_base)
+    app.connect("doctree-read", _shorten_values)
+    return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}
