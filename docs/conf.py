@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import os
 import re
+import shutil
 import sys
 from pathlib import Path
 
@@ -21,12 +22,15 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE / "_ext"))
 os.environ.setdefault("MPLBACKEND", "Agg")  # some modules import matplotlib at import time
 
+from sphinx.util import logging  # noqa: E402
+
 import dipc  # noqa: E402  (the installed package: `make install` puts it in .venv)
 
 project = "dipc"
 author = "the dipc developers"
 copyright = "the dipc developers"  # noqa: A001  (Sphinx's name)
 version = release = dipc.__version__
+logger = logging.getLogger("dipc.docs")
 
 extensions = [
     "myst_parser",
@@ -122,17 +126,57 @@ intersphinx_cache_limit = 5  # days
 # index.md lists them in its toctrees; one that is absent is dropped from index.md as it is read
 # (a toctree entry naming a missing page is a warning, hence an error under -W).
 OPTIONAL_PAGES = ["custom-controllers"]
+# A page of docs/ that index.md does not list (a new one) would be a warning ("document isn't
+# included in any toctree"); it is listed under "Other pages" instead, with an info line, so that a
+# new page reaches the site at once and can then be given its place in index.md.
+UNLISTED_CAPTION = "Other pages"
 
 
-def _drop_absent_pages(app, docname, source):
+def _index_entries(text: str) -> set[str]:
+    """The documents named in the toctrees of index.md (``page`` or ``Title <page>``)."""
+    names = set()
+    for line in text.splitlines():
+        line = line.strip()
+        match = re.search(r"<([^<>]+)>$", line)
+        names.add(match.group(1) if match else line)
+    return names
+
+
+def _adjust_index(app, docname, source):
     if docname != root_doc:
         return
     text = source[0]
     for page in OPTIONAL_PAGES:
         if not (HERE / f"{page}.md").exists():
             text = re.sub(rf"(?m)^{re.escape(page)}[ \t]*\n", "", text)
+    listed = _index_entries(text)
+    unlisted = sorted(
+        d for d in app.env.found_docs if d != root_doc and d not in listed and not d.startswith("reference/generated/")
+    )
+    if unlisted:
+        logger.info("index.md does not list %s: shown under %r", ", ".join(unlisted), UNLISTED_CAPTION)
+        entries = "\n".join(unlisted)
+        text += f"\n```{{toctree}}\n:caption: {UNLISTED_CAPTION}\n:maxdepth: 1\n\n{entries}\n```\n"
     source[0] = text
 
 
+# autosummary writes one page per module into reference/generated/ (ignored by git).  The folder is
+# emptied first, so that a module renamed or removed in src/ leaves no page behind that would fail to
+# import; every build regenerates it (a few seconds).
+GENERATED = HERE / "reference" / "generated"
+
+
+def _clear_generated(app):
+    shutil.rmtree(GENERATED, ignore_errors=True)
+
+
+def _reread_root(app, env, added, changed, removed):
+    """index.md is read again on every build, so that a page that came or went since the last one
+    is added to or dropped from its toctree (an incremental build would keep the old toctree)."""
+    return [root_doc]
+
+
 def setup(app):
-    app.connect("source-read", _drop_absent_pages)
+    app.connect("builder-inited", _clear_generated, priority=100)  # before autosummary's (500)
+    app.connect("env-get-outdated", _reread_root)
+    app.connect("source-read", _adjust_index)

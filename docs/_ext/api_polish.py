@@ -10,6 +10,12 @@
   that page.
 * **Long values.**  A module constant's value is shown in its signature; a repr longer than
   ``api_polish_max_value`` characters (a table of criteria) is cut, with an ellipsis.
+* **A leading dot is relative, as in an import.**  In the docstring of ``dipc.engine.specialise``,
+  ``:mod:`.law``` means the sibling ``dipc.engine.law``; Sphinx reads the dot as "search every
+  module for a name ending in ``.law``" and warns when two match (``dipc.controllers.law`` too).
+  Such a reference goes to the name relative to the module's package where that exists and Sphinx's
+  own first choice (the name inside the current module or class) does not; a reference Sphinx would
+  resolve unambiguously resolves as before.
 * ``Bases: object`` is not shown.
 """
 
@@ -18,10 +24,12 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import inspect
+import sys
 from types import ModuleType
 
 from docutils import nodes
 from sphinx import addnodes
+from sphinx.transforms.post_transforms import SphinxPostTransform
 
 __all__ = ["setup"]
 
@@ -61,22 +69,52 @@ def _lookup(target: str):
     return None
 
 
+def _canonical(obj) -> str | None:
+    if not (inspect.isclass(obj) or inspect.isroutine(obj)):
+        return None
+    module, qualname = getattr(obj, "__module__", None), getattr(obj, "__qualname__", None)
+    return f"{module}.{qualname}" if module and qualname else None
+
+
 def _resolve_reexport(app, env, node, contnode):
     if node.get("refdomain") != "py":
         return None
     target = node.get("reftarget", "")
     if "." not in target or not target.startswith("dipc"):
         return None
-    obj = _lookup(target)
-    if obj is None or not (inspect.isclass(obj) or inspect.isroutine(obj)):
-        return None
-    module, qualname = getattr(obj, "__module__", None), getattr(obj, "__qualname__", None)
-    if not module or not qualname or f"{module}.{qualname}" == target:
+    canonical = _canonical(_lookup(target))
+    if canonical is None:  # an attribute or method of a re-exported class: dipc.Law.key
+        owner, _, attr = target.rpartition(".")
+        owner_obj = _lookup(owner) if "." in owner else None
+        if inspect.isclass(owner_obj) and _canonical(owner_obj):
+            canonical = f"{_canonical(owner_obj)}.{attr}"
+    if canonical is None or canonical == target:
         return None
     domain = env.get_domain("py")
-    return domain.resolve_xref(
-        env, node["refdoc"], app.builder, node["reftype"], f"{module}.{qualname}", node, contnode
-    )
+    return domain.resolve_xref(env, node["refdoc"], app.builder, node["reftype"], canonical, node, contnode)
+
+
+class RelativeReferences(SphinxPostTransform):
+    """``:mod:`.law``` in a module of ``dipc.engine``: ``dipc.engine.law`` (see the module docstring)."""
+
+    default_priority = 5  # before Sphinx's ReferencesResolver (10)
+
+    def run(self, **kwargs) -> None:
+        domain = self.env.get_domain("py")
+        known = set(domain.objects) | set(domain.modules)
+        for node in self.document.findall(addnodes.pending_xref):
+            if node.get("refdomain") != "py" or not node.get("refspecific"):
+                continue
+            modname, classname, target = node.get("py:module"), node.get("py:class"), node.get("reftarget", "")
+            if not modname or not target:
+                continue
+            if f"{modname}.{target}" in known or (classname and f"{modname}.{classname}.{target}" in known):
+                continue
+            module = sys.modules.get(modname)
+            package = modname if hasattr(module, "__path__") else modname.rpartition(".")[0]
+            if package and f"{package}.{target}" in known:
+                node["reftarget"] = f"{package}.{target}"
+                node["refspecific"] = False
 
 
 def _drop_object_base(app, name, obj, options, bases) -> None:
@@ -103,6 +141,7 @@ def setup(app):
     app.add_config_value("api_polish_max_value", 120, "env", int)
     if not hasattr(autosummary._import_by_name, "__wrapped__"):
         autosummary._import_by_name = _prefer_modules(autosummary._import_by_name)
+    app.add_post_transform(RelativeReferences)
     app.connect("missing-reference", _resolve_reexport)
     app.connect("autodoc-process-bases", _drop_object_base)
     app.connect("doctree-read", _shorten_values)
