@@ -12,7 +12,10 @@ here, and why, is said where it is configured.
 
 from __future__ import annotations
 
+import importlib
+import inspect
 import os
+import pkgutil
 import re
 import shutil
 import sys
@@ -86,6 +89,37 @@ autodoc_default_options = {
 # it finds, so that one is mocked: never imported, and not listed (it has no API)
 autodoc_mock_imports = ["dipc.__main__"]
 autodoc_member_order = "bysource"
+
+
+def _reexports() -> dict[str, list[str]]:
+    """For each module of dipc with ``__all__``: the classes and functions of it that are defined in
+    another module (``dipc.DBSMC``, ``dipc.controllers.make_controller``).  The module template
+    lists them in a "Re-exported" table that links to the page of the defining module, so that the
+    package pages show the names users import (docs/_templates/autosummary/module.rst)."""
+    out: dict[str, list[str]] = {}
+    names = ["dipc"] + [m.name for m in pkgutil.walk_packages(dipc.__path__, "dipc.")]
+    for name in names:
+        if any(part.startswith("_") for part in name.split(".")):
+            continue  # dipc.__main__ runs the CLI when imported
+        try:
+            module = importlib.import_module(name)
+        except Exception:  # autosummary reports the module that does not import
+            continue
+        items = []
+        for attr in getattr(module, "__all__", ()):
+            obj = getattr(module, attr, None)
+            home = getattr(obj, "__module__", name)
+            if (inspect.isclass(obj) or inspect.isroutine(obj)) and home != name:
+                # shown as its name, linked where defined; relative to the module when inside it
+                # (autosummary refuses a name that repeats the current module)
+                full = f"{home}.{obj.__qualname__}"
+                items.append("~" + full.removeprefix(f"{name}."))
+        if items:
+            out[name] = items
+    return out
+
+
+autosummary_context = {"dipc_reexports": _reexports()}
 autodoc_typehints = "signature"
 autodoc_preserve_defaults = True
 autoclass_content = "class"

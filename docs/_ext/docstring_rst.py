@@ -119,8 +119,12 @@ def _check(app, what, name, obj, options, lines) -> None:
         return
     docname = getattr(app.env.current_document, "docname", "") or ""
     _init_env(app, app.env, [])
-    app.env.docstring_rst_verbatim.setdefault(docname, {})[name] = problems[0]
+    seen = app.env.docstring_rst_verbatim.setdefault(docname, {})
+    first_time = name not in seen
+    seen[name] = problems[0]
     if app.config.docstring_rst_strict:
+        if not first_time:  # the summary table and the entry read the same docstring: one warning
+            return
         logger.warning(
             "docstring of %s is not valid reStructuredText: %s", name, problems[0], type="dipc", subtype="docstring"
         )
