@@ -154,7 +154,10 @@ intersphinx_mapping = {
     "distributed": ("https://distributed.dask.org/en/stable/", (None, _OFFLINE)),
 }
 intersphinx_timeout = 5
-intersphinx_cache_limit = 5  # days
+# The cache expires at once: every build fetches the inventories anew.  With a cache that lasts,
+# Sphinx skips a cached remote location and goes on to the next one, which here is the empty local
+# file: an incremental build would replace a fetched inventory by the empty one and lose the links.
+intersphinx_cache_limit = 0  # days
 
 # --- pages that may or may not exist at build time ------------------------------------------------
 # index.md lists them in its toctrees; one that is absent is dropped from index.md as it is read
