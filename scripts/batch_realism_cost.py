@@ -37,12 +37,12 @@ def _best(fn, repeats: int = 2) -> float:
 
 def population(candidates: int = 12) -> None:
     sc = make_scenarios(50, 0)
-    kinds, packed = stack_controllers([dipc.LQR()] * candidates)
+    laws, packed, kinds = stack_controllers([dipc.LQR()] * candidates)
 
     def run(idx):
         S = len(idx)
         simulate_batch(
-            (np.repeat(kinds, S), np.repeat(packed, S, axis=0)),
+            (laws, np.repeat(packed, S, axis=0), np.repeat(kinds, S)),
             np.tile(sc.x0s[idx], (candidates, 1)),
             params=[sc.params[i] for i in idx] * candidates,
             t_final=sc.t_final,

@@ -50,8 +50,9 @@ def child(case: str, seconds: float, out: str) -> None:
         engine.simulate_one(ctrl, x0, p, N, DT, 1, zeros, None, None, real, 1)
 
     run()
-    # the one signature this process compiled or loaded: its realism argument rp (the sixth) is None for the ideal run
-    (cres,) = (c for c in engine.run_one.overloads.values() if (real is None) == (c.signature.args[5] == numba.none))
+    # the one signature this process compiled or loaded: its realism argument rp (the fifth) is None for the ideal run
+    run_one = engine.engine_of(ctrl).single.run_one
+    (cres,) = (c for c in run_one.overloads.values() if (real is None) == (c.signature.args[4] == numba.none))
     addr = cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name)
     end = next(hi for lo, hi in _exec_maps() if lo <= addr < hi)  # the code up to the end of its mapping
     with open(out + ".bin", "wb") as fh:

@@ -151,7 +151,8 @@ from dipc.bench import REALISTIC_FRICTION, realistic
 from dipc.tables import paper_x0
 
 N, DT = 10_000, 1e-3
-kind, cp = engine.controller_spec(dipc.DBSMC())
+law, cp = engine.controller_spec(dipc.DBSMC())
+run_one = engine.for_law(law, cp.size).single.run_one
 fr, r = dipc.DIPCParams().replace(**REALISTIC_FRICTION), realistic()
 lag = dipc.Realism(tau_u=r.tau_u)
 
@@ -163,7 +164,7 @@ def args(p, real, stage=False, measured=True):
     sensed = measured and rp is not None and rp[kernels.RL_SENSE] != 0.0
     F = p.friction() if p.has_friction else None
     ys = np.empty((N + 2, 6)) if sensed else np.empty((0, 6))
-    head = (kind, cp, np.asarray(paper_x0(), dtype=float), p.as_array(), F, rp, kernels.quantizing(rp), N, DT, 1)
+    head = (cp, np.asarray(paper_x0(), dtype=float), p.as_array(), F, rp, kernels.quantizing(rp), N, DT, 1)
     tail = (np.zeros(3), 1, np.empty((N + 2, 6)), np.empty(N + 2), np.empty(N + 2), ys, np.empty(0))
     return head + (np.zeros(N), np.empty(0), np.uint64(1), -1.0, -1.0) + tail
 
@@ -175,13 +176,13 @@ cases = {
 }
 pair = [sys.argv[1], sys.argv[2]]
 for name in pair:
-    engine.run_one(*cases[name])
+    run_one(*cases[name])
 best = dict.fromkeys(pair, float("inf"))
 for _ in range(12):
     for name in pair:
         for _ in range(3):
             t = time.thread_time()
-            engine.run_one(*cases[name])
+            run_one(*cases[name])
             best[name] = min(best[name], time.thread_time() - t)
 print(" ".join(f"{best[name] / N * 1e9:.1f}" for name in pair))
 """

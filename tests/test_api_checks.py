@@ -96,15 +96,21 @@ def test_long_decaying_run_never_reaches_subnormal_numbers():
 
 
 def test_packed_controllers_of_wrong_length_are_an_error():
-    kinds, cps = stack_controllers([dipc.DBSMC()])
-    with pytest.raises(ValueError, match="shorter than the layout"):
-        simulate_batch(PackedControllers(kinds, cps[:, :10]), X0, t_final=0.1)
-    with pytest.raises(ValueError, match="shorter than the layout"):
-        simulate_batch((kinds, cps[:, :-1]), X0, t_final=0.1)
-    with pytest.raises(ValueError, match="unknown controller kind"):
+    laws, cps, kinds = stack_controllers([dipc.DBSMC()])
+    assert laws == (dipc.DBSMC.law,) and kinds.tolist() == [0]
+    with pytest.raises(ValueError, match="shorter than law 'dbsmc' needs"):
+        simulate_batch(PackedControllers(dipc.DBSMC.law, cps[:, :10]), X0, t_final=0.1)
+    with pytest.raises(ValueError, match="shorter than law 'dbsmc' needs"):
+        simulate_batch((dipc.DBSMC.law, cps[:, :-1]), X0, t_final=0.1)
+    with pytest.raises(ValueError, match="PackedControllers.laws must be a dipc.Law"):
         simulate_batch((np.array([9]), cps), X0, t_final=0.1)
-    ok = simulate_batch(PackedControllers(kinds, cps), X0, t_final=0.1)
+    with pytest.raises(ValueError, match="kinds is required"):
+        simulate_batch(PackedControllers((dipc.DBSMC.law, dipc.LQR.law), cps), X0, t_final=0.1)
+    ok = simulate_batch(PackedControllers(dipc.DBSMC.law, cps), X0, t_final=0.1)
     assert ok.code[0] == 0
+    with pytest.warns(DeprecationWarning, match="integer kinds is deprecated"):
+        old = simulate_batch((np.array([2]), cps), X0, t_final=0.1)  # an earlier release's KIND_DBSMC
+    np.testing.assert_array_equal(old.x_final, ok.x_final)
 
 
 @pytest.mark.parametrize(

@@ -99,9 +99,9 @@ def test_per_run_params_gains_and_mixed_kinds():
     for i in range(2):
         single = dipc.simulate(ctrls[i], PAPER_X0, params=plants[i], t_final=0.5, backend="numpy")
         assert np.max(np.abs(res.x[i] - single.x)) <= 1e-12
-    kinds, cps = stack_controllers(ctrls)
+    laws, cps, kinds = stack_controllers(ctrls)
     res2 = simulate_batch(
-        (kinds, cps), PAPER_X0, params=np.stack([p.as_array() for p in plants]), t_final=0.5, summaries_only=False
+        (laws, cps, kinds), PAPER_X0, params=np.stack([p.as_array() for p in plants]), t_final=0.5, summaries_only=False
     )
     np.testing.assert_array_equal(res.x, res2.x)
 
@@ -109,7 +109,7 @@ def test_per_run_params_gains_and_mixed_kinds():
 def test_gain_sweep_with_packed_rows():
     base = dipc.DBSMC()
     cps = np.stack([base.replace(C=c).packed() for c in (2.0, 6.0, 10.0)])
-    res = simulate_batch((base.kind, cps), PAPER_X0, t_final=0.5)
+    res = simulate_batch((base.law, cps), PAPER_X0, t_final=0.5)
     for i, c in enumerate((2.0, 6.0, 10.0)):
         single = dipc.simulate(base.replace(C=c), PAPER_X0, t_final=0.5, backend="numpy")
         np.testing.assert_allclose(res.x_final[i], single.x[-1], rtol=0, atol=1e-12)
@@ -201,7 +201,7 @@ def _mixed_batch(n=53, seed=5):
     """A batch that exercises every branch of the lanes driver (n is not a multiple of LANES)."""
     rng = np.random.default_rng(seed)
     ctrls = [None, dipc.LQR(), dipc.DBSMC(), dipc.DBSMC(Delta=0.0), dipc.SMC()]
-    kinds, cps = stack_controllers([ctrls[i % len(ctrls)] for i in range(n)])
+    laws, cps, kinds = stack_controllers([ctrls[i % len(ctrls)] for i in range(n)])
     cps[7, :6] = np.nan  # an LQR with NaN gains: a NaN command, the run diverges
     x0s = np.zeros((n, 6))
     x0s[:, 2] = rng.uniform(-0.5, 0.5, n)
@@ -213,7 +213,7 @@ def _mixed_batch(n=53, seed=5):
     P[:, 1] *= rng.uniform(0.8, 1.2, n)
     dist = [KernelDisturbance(noise_std=float(rng.uniform(0.0, 3.0)), sin_amp=1.0, sin_freq=0.5) for _ in range(n)]
     return dict(
-        controllers=(kinds, cps),
+        controllers=(laws, cps, kinds),
         x0s=x0s,
         params=P,
         disturbance=dist,
@@ -275,15 +275,16 @@ import re, sys
 import numpy as np
 import dipc
 from dipc import engine
-kinds, cps = engine.controller_spec(dipc.DBSMC())
+law, cps = engine.controller_spec(dipc.DBSMC())
 x0 = np.array([0.0, 0.0, 0.26, 0.0, 0.1, 0.0])
-args = (0, 16, 16, 2, np.array([kinds]), cps[None, :], x0[None, :], dipc.DIPCParams().as_array()[None, :], 100, 1e-3, 1,
+args = (0, 16, 16, cps[None, :], x0[None, :], dipc.DIPCParams().as_array()[None, :], 100, 1e-3, 1,
         np.empty((1, 0)), np.empty((1, 0)), np.zeros(1, np.uint64), np.full(1, -1.0), np.full(1, -1.0),
         np.full(3, 0.01), np.empty((16, engine.NSUMMARY)))
 if len(sys.argv) > 1:
     engine.cache.INLINE_THRESHOLD = int(sys.argv[1])
-sig = engine.compile_inlined(engine.lanes_queue, args)
-asm = engine.lanes_queue.inspect_asm(sig)
+lanes_queue = engine.for_law(law, cps.size).lanes.lanes_queue
+sig = engine.compile_inlined(lanes_queue, args)
+asm = lanes_queue.inspect_asm(sig)
 print(len(re.findall(r"\\bv?mulpd\\b", asm)), len(re.findall(r"\\bv?mulsd\\b", asm)))
 """
 

@@ -9,7 +9,16 @@ import pytest
 
 from dipc.cli import main
 
-NAMES = ["python-control", "solve_ivp", "numpy", "compiled", "compiled-realistic", "compiled-batch"]
+NAMES = [
+    "python-control",
+    "solve_ivp",
+    "numpy",
+    "compiled",
+    "compiled-realistic",
+    "compiled-batch",
+    "compiled-user-law",
+    "compiled-batch-user-law",
+]
 KEYS = {"method", "median_s_per_trajectory", "ns_per_step", "traj_steps_per_s"}
 
 
@@ -71,6 +80,8 @@ def test_bench_sizes_and_skip(tmp_path):
         "compiled",
         "compiled-realistic",
         "compiled-batch",
+        "compiled-user-law",
+        "compiled-batch-user-law",
     ]
 
 
@@ -100,6 +111,7 @@ def test_bench_prints_no_empty_speed_up_line(capsys):
     argv = ["bench", "--t-final", "0.05", "--repeats", "1", "--law-calls", "1000", "--no-progress"]
     for m in ("python-control", "solve_ivp", "numpy", "compiled-batch", "roa", "tune"):
         argv += ["--skip", m]
+    argv += ["--skip", "compiled-user-law", "--skip", "compiled-batch-user-law"]
     assert main(argv) == 0
     out = capsys.readouterr().out
     assert "compiled speed-up" not in out and "the ideal compiled step" in out

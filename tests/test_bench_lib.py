@@ -39,7 +39,10 @@ def test_run_bench_rows_agree_with_the_reference():
     assert dev["solve_ivp"] < 1e-6
     roa = {f"roa 101x101 ({c})" for c in ("dbsmc", "lqr", "smc")}  # the study rows (STUDIES)
     tune = "tune lqr itae (50 scenarios)"
-    assert {r.method for r in rep.extra} == {"solve_ivp, continuous u", LANES_ONE, tune} | roa
+    assert dev["compiled-user-law"] == 0.0 and dev["compiled-batch-user-law"] == 0.0  # the built-in LQR's numbers
+    user = {"compiled (lqr)", "compiled-batch (lqr)"}
+    assert {r.method for r in rep.extra} == {"solve_ivp, continuous u", LANES_ONE, tune} | roa | user
+    assert [m for m, _ in rep.user_law_ratios()] == ["compiled-user-law", "compiled-batch-user-law"]
     # the tune row: the start and 4 generations of cma's default population (9 for LQR's 7 parameters)
     tt = rep.tune
     assert (tt.controller, tt.cost, tt.scenarios, tt.t_final) == ("lqr", "itae", 50, 0.02)

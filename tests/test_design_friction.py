@@ -97,9 +97,9 @@ def test_flag_zero_is_the_friction_free_law_bit_for_bit(cls):
     assert fric[o] == 1.0 and fric[o + 1 : o + 7].tolist() == list(dipc.DIPCParams(**FRICTION).friction())
     P = ctrl.model.as_array()
     for x in _states(300, seed=2):
-        u = kernels.control_law(ctrl.kind, cp, x)
-        assert kernels.control_law(ctrl.kind, masked, x) == u  # flag 0: the coefficients are not read
-        assert kernels.control_law(ctrl.kind, fric, x) != u
+        u = ctrl.law.py(0.0, x, cp)
+        assert ctrl.law.py(0.0, x, masked) == u  # flag 0: the coefficients are not read
+        assert ctrl.law.py(0.0, x, fric) != u
         assert _law_before(cls, ctrl, cp, P, x) == u
 
 

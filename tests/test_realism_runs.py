@@ -46,11 +46,11 @@ def test_pipeline_with_every_effect_zero_is_the_ideal_run():
     rp = Realism().packed(1e-3)
     rp[kernels.RL_SENSE] = 1.0
     n = 1000
-    kind, cp = engine.controller_spec(ctrl)
+    law, cp = engine.controller_spec(ctrl)
     xs, us, ucs, ys = np.empty((n + 1, 6)), np.empty(n + 1), np.empty(n + 1), np.empty((n + 1, 6))
     P = dipc.DIPCParams().as_array()
-    args = (kind, cp, X0, P, None, rp, None, n, 1e-3, 1, np.empty(0), np.empty(0), np.uint64(0), -1.0, -1.0)
-    engine.run_one(*args, np.zeros(3), 1, xs, us, ucs, ys, np.empty(0))
+    args = (cp, X0, P, None, rp, None, n, 1e-3, 1, np.empty(0), np.empty(0), np.uint64(0), -1.0, -1.0)
+    engine.for_law(law, cp.size).single.run_one(*args, np.zeros(3), 1, xs, us, ucs, ys, np.empty(0))
     assert xs.tobytes() == ideal.x.tobytes() and us.tobytes() == ideal.u.tobytes()
     assert ys.tobytes() == xs.tobytes()
 
@@ -261,7 +261,7 @@ def test_batch_lanes_with_friction_and_realism_equal_one_by_one():
 
 def test_realistic_runs_split():
     """engine.realistic_runs: friction in the plant or a non-ideal realism sends a run one by one."""
-    from dipc.engine.driver import realistic_runs
+    from dipc.engine import realistic_runs
 
     Fs = np.zeros((4, 6))
     Fs[1, 3] = 0.1

@@ -16,7 +16,19 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
-from .controllers import CONTROLLERS, DBSMC, LQR, SMC, NoControl, lqr_design, make_controller
+from .controllers import (
+    CONTROLLERS,
+    DBSMC,
+    LQR,
+    SMC,
+    Law,
+    LawController,
+    NoControl,
+    Param,
+    law,
+    lqr_design,
+    make_controller,
+)
 from .model import (
     STATE_NAMES,
     STATE_UNITS,
@@ -60,6 +72,10 @@ __all__ = [
     "LQR",
     "SMC",
     "NoControl",
+    "Law",
+    "LawController",
+    "Param",
+    "law",
     "lqr_design",
     "make_controller",
     "simulate_batch",

@@ -38,6 +38,7 @@ import numpy as np
 
 from . import engine
 from .batch_inputs import KernelDisturbance, PackedControllers, derive_seeds, stack_controllers
+from .batch_numpy import numpy_runs
 from .batch_result import BatchResult, collect
 from .batch_runs import BatchRuns, check_bands, gather_runs
 from .runargs import check_count, check_horizon, check_storage
@@ -83,11 +84,12 @@ def simulate_batch(
 
     Parameters
     ----------
-    controllers : dipc controller, sequence of N of them, or PackedControllers(kinds, packed)
-        ``None`` is no control.  A sequence may mix kinds; :class:`PackedControllers` (or a plain
-        ``(kinds, packed)`` tuple of arrays) takes a kind (or ``(N,)`` kinds) and a packed vector
-        ``(L,)`` or ``(N, L)`` (``Controller.packed()`` layouts, ``L`` at least each law's
-        length), for gain sweeps without building objects.
+    controllers : controller, Law, sequence of N of them, or PackedControllers(laws, packed, kinds)
+        dipc's own controllers, a user's :class:`~dipc.Law` (its defaults) or
+        :class:`~dipc.LawController`; ``None`` is no control.  A sequence may mix laws (each group
+        runs through its law's compiled engine); :class:`PackedControllers` takes a law (or a
+        tuple of laws with ``kinds``, each run's index) and parameter vectors ``(L,)`` or
+        ``(N, L)`` (``controller.packed()`` layouts), for gain sweeps without building objects.
     x0s : array_like, (6,) or (N, 6)
         Initial states (paper order).
     params : DIPCParams, sequence of N, or array (10,) / (N, 10) of ``DIPCParams.as_array()``
@@ -190,6 +192,7 @@ def _run_chunks(runs: BatchRuns, n, dt, substeps, decimate, summ, xs, us, chunk,
             hi = min(r.N, lo + chunk)
             engine.run_batch(
                 hi - lo,
+                r.laws,
                 sl(r.kinds, lo, hi),
                 sl(r.cps, lo, hi),
                 sl(r.x0, lo, hi),
@@ -210,6 +213,7 @@ def _run_chunks(runs: BatchRuns, n, dt, substeps, decimate, summ, xs, us, chunk,
                 lanes=int(lanes),
                 Fs=None if r.Fs is None else sl(r.Fs, lo, hi),
                 rps=None if r.rps is None else sl(r.rps, lo, hi),
+                fallback=numpy_runs,
             )
             if bar is not None:
                 bar.update(hi - lo)

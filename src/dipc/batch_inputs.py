@@ -6,10 +6,11 @@ forms, each told apart by its type (never guessed from a shape):
 ==============  ===========================================================================
 argument        forms
 ==============  ===========================================================================
-controllers     a dipc controller or ``None``; a sequence of ``N`` of them; or packed laws,
-                :class:`PackedControllers` ``(kinds, packed)`` (a plain 2-tuple of arrays of
-                numbers is the same), ``kinds`` () or (N,), ``packed`` (L,) or (N, L) with
-                ``L`` at least the layout length of every kind present
+controllers     a controller with a law (dipc's own, a user's :class:`~dipc.Law` or its
+                :class:`~dipc.LawController`) or ``None``; a sequence of ``N`` of them (laws
+                may differ); or :class:`PackedControllers` ``(laws, packed, kinds)``: a law (or
+                a tuple of them), parameter vectors (L,) or (N, L), and each run's index into
+                the laws (``None`` with one law)
 x0s             array (6,) or (N, 6)
 params          ``None`` (Table 1); a :class:`~dipc.DIPCParams`; a sequence of ``N`` of them;
                 or an array (10,) / (N, 10) of ``DIPCParams.as_array()`` rows, checked as
@@ -25,14 +26,15 @@ seeds           an (N,) (or (1,)) array of non-negative integers
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, fields
 from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
-from . import engine, kernels
-from .controllers.base import ControllerBase
+from . import engine
+from .controllers.law import Law
 from .params import P_RIGID, DIPCParams, check_finite, check_plant_rows, check_positive
 from .realism import Realism
 from .runargs import check_horizon, check_number, check_seed
@@ -53,11 +55,16 @@ __all__ = [
 
 
 class PackedControllers(NamedTuple):
-    """Controllers as packed laws: ``kinds`` (``KIND_*``, () or (N,)) and ``packed`` ((L,) or (N, L))
-    in the layouts of ``Controller.packed()`` (for gain sweeps without building objects)."""
+    """Controllers as a law and parameter vectors (for gain sweeps without building objects).
 
-    kinds: NDArray[np.int64]
+    ``laws``: a :class:`dipc.Law` (``dipc.LQR.law``, a user's law) or a tuple of them; ``packed``:
+    parameter vectors (L,) or (N, L) in the layout of ``controller.packed()`` (rows shorter than
+    ``L`` zero-padded); ``kinds``: each run's index into ``laws`` ((N,) integers), ``None`` with
+    one law."""
+
+    laws: Any
     packed: NDArray[np.float64]
+    kinds: NDArray[np.int64] | None = None
 
 
 @dataclass(frozen=True)
@@ -147,16 +154,24 @@ def derive_seeds(seed: int, n: int) -> NDArray[np.uint64]:
 
 
 def stack_controllers(controllers) -> PackedControllers:
-    """``(kinds (N,), packed (N, L))`` of a sequence of dipc controllers (``None`` = no control);
-    shorter packed vectors are zero-padded (each law reads only its own layout)."""
+    """:class:`PackedControllers` of a sequence of controllers (``None`` = no control): their laws
+    (each once), their parameter vectors zero-padded to the longest, each run's law index."""
     specs = [engine.controller_spec(c) for c in controllers]
     if not specs:
         raise ValueError("controllers must not be empty")
+    laws: list = []
+    kinds = np.empty(len(specs), dtype=np.int64)
+    for i, (law, _) in enumerate(specs):
+        j = next((m for m, other in enumerate(laws) if other is law), None)
+        if j is None:
+            laws.append(law)
+            j = len(laws) - 1
+        kinds[i] = j
     width = max(cp.size for _, cp in specs)
     cps = np.zeros((len(specs), width))
     for i, (_, cp) in enumerate(specs):
         cps[i, : cp.size] = cp
-    return PackedControllers(np.array([k for k, _ in specs], dtype=np.int64), cps)
+    return PackedControllers(tuple(laws), cps, kinds)
 
 
 def per_run(a, name: str, inner: tuple[int, ...], finite: bool = True) -> NDArray[np.float64]:
@@ -176,54 +191,97 @@ def per_run(a, name: str, inner: tuple[int, ...], finite: bool = True) -> NDArra
 
 
 def _is_controller(c) -> bool:
-    return c is None or isinstance(c, ControllerBase)
+    return c is None or isinstance(c, Law) or engine.supports(c) or callable(c)
 
 
-def _is_numeric_array(a) -> bool:
-    if _is_controller(a):
-        return False
-    try:
-        arr = np.asarray(a)
-    except (TypeError, ValueError):
-        return False
-    return arr.dtype.kind in "iuf"
+def _as_controller(c, memo: dict | None = None):
+    """A law with its defaults, a plain Python callable as a :class:`~dipc.controllers.PythonController`
+    (one per callable in ``memo``, so that runs of the same callable share one law)."""
+    from .controllers import PythonController
+
+    memo = {} if memo is None else memo
+    if isinstance(c, Law):
+        if id(c) not in memo:
+            memo[id(c)] = c.controller()
+        return memo[id(c)]
+    if c is not None and not engine.supports(c):
+        if id(c) not in memo:
+            memo[id(c)] = PythonController(c)
+        return memo[id(c)]
+    return c
 
 
-def controllers_arrays(controllers) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
-    """``(kinds (R,), packed (R, L))`` of the ``controllers`` argument (R = 1 when shared)."""
-    if _is_controller(controllers):
-        kind, cp = engine.controller_spec(controllers)
-        return np.array([kind], dtype=np.int64), cp[None].copy()
-    if isinstance(controllers, tuple) and len(controllers) == 2 and all(map(_is_numeric_array, controllers)):
+#: The laws of the integer kinds of an earlier release (``PackedControllers(kinds, packed)``).
+_OLD_KINDS = ("none", "lqr", "dbsmc", "smc")
+
+
+def controllers_arrays(controllers):
+    """``(laws, kinds (R,), packed (R, L))`` of the ``controllers`` argument (R = 1 when shared):
+    ``laws`` pairs ``(law, length of its parameter vector)``, ``kinds`` each run's index into them."""
+    if _is_controller(controllers) and not isinstance(controllers, (tuple, list)):
+        controllers = _as_controller(controllers)
+        law, cp = engine.controller_spec(controllers)
+        return ((law, cp.size),), np.zeros(1, dtype=np.int64), cp[None].copy()
+    if isinstance(controllers, PackedControllers) or (
+        isinstance(controllers, tuple) and len(controllers) in (2, 3) and not all(map(_is_controller, controllers))
+    ):
         return _packed_arrays(*controllers)
-    if isinstance(controllers, (list, tuple)) and controllers and all(map(_is_controller, controllers)):
-        return tuple(stack_controllers(controllers))
+    if isinstance(controllers, (list, tuple)) and controllers:
+        if all(map(_is_controller, controllers)):
+            memo: dict = {}
+            controllers = [_as_controller(c, memo) for c in controllers]
+            laws, cps, kinds = stack_controllers(controllers)
+            sizes = [max(engine.controller_spec(c)[1].size for c, k in zip(controllers, kinds) if k == i)
+                     for i in range(len(laws))]  # fmt: skip
+            return tuple(zip(laws, sizes)), kinds, cps
     raise ValueError(
-        "controllers must be a dipc controller or None, a sequence of them, or PackedControllers(kinds, packed); "
-        f"got {type(controllers).__name__}"
+        "controllers must be a controller with a law (dipc's own, a dipc.Law, a LawController) or None, "
+        f"a sequence of them, or PackedControllers(laws, packed, kinds); got {type(controllers).__name__}"
     )
 
 
-def _packed_arrays(kinds, packed) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
-    kinds = np.atleast_1d(np.asarray(kinds))
-    if kinds.ndim != 1 or kinds.dtype.kind not in "iu":
-        raise ValueError("controllers: PackedControllers.kinds must be an integer kind or an (N,) array of them")
-    kinds = kinds.astype(np.int64)
+def _packed_arrays(laws, packed, kinds=None):
+    if isinstance(laws, Law):
+        laws = (laws,)
+    elif not (isinstance(laws, (tuple, list)) and laws and all(isinstance(a, Law) for a in laws)):
+        laws, kinds = _old_kinds(laws)
+    laws = tuple(laws)
     cps = np.asarray(packed, dtype=np.float64)
     cps = cps[None] if cps.ndim == 1 else cps
     if cps.ndim != 2:
         raise ValueError(f"controllers: PackedControllers.packed must have shape (L,) or (N, L), got {cps.shape}")
-    bad = set(kinds.tolist()) - set(kernels.PACKED_LEN)
-    if bad:
-        raise ValueError(f"controllers: unknown controller kind(s) {sorted(bad)}")
-    need = max(kernels.PACKED_LEN[k] for k in set(kinds.tolist()))
-    if cps.shape[1] < need:
-        raise ValueError(
-            f"controllers: packed vectors of length {cps.shape[1]} are shorter than the layout of their laws ({need})"
-        )
+    if kinds is None:
+        if len(laws) != 1:
+            raise ValueError("controllers: PackedControllers.kinds is required with more than one law")
+        kinds = np.zeros(1, dtype=np.int64)
+    kinds = np.atleast_1d(np.asarray(kinds))
+    if kinds.ndim != 1 or kinds.dtype.kind not in "iu" or np.any(kinds < 0) or np.any(kinds >= len(laws)):
+        raise ValueError(f"controllers: PackedControllers.kinds must be (N,) integers in [0, {len(laws)})")
+    for law in laws:
+        if cps.shape[1] < law.size:
+            raise ValueError(
+                f"controllers: parameter vectors of length {cps.shape[1]} are shorter than law {law.name!r} needs ({law.size})"
+            )
     if cps.shape[0] != kinds.shape[0] and 1 not in (cps.shape[0], kinds.shape[0]):
         raise ValueError("controllers: kinds and packed disagree on N")
-    return np.ascontiguousarray(kinds), np.ascontiguousarray(cps)
+    pairs = tuple((law, law.size) for law in laws)
+    return pairs, np.ascontiguousarray(kinds.astype(np.int64)), np.ascontiguousarray(cps)
+
+
+def _old_kinds(kinds):
+    """The laws and indices of an earlier release's integer kinds (0 none, 1 LQR, 2 DB-SMC, 3 SMC)."""
+    from .controllers import CONTROLLERS
+
+    arr = np.atleast_1d(np.asarray(kinds))
+    if arr.ndim != 1 or arr.dtype.kind not in "iu" or np.any(arr < 0) or np.any(arr >= len(_OLD_KINDS)):
+        raise ValueError("controllers: PackedControllers.laws must be a dipc.Law or a tuple of them")
+    warnings.warn(
+        "PackedControllers(kinds, packed) with integer kinds is deprecated: give the law, "
+        "PackedControllers(dipc.LQR.law, packed) (or laws and kinds)",
+        DeprecationWarning,
+        stacklevel=4,
+    )
+    return tuple(CONTROLLERS[name].law for name in _OLD_KINDS), arr
 
 
 def plants_array(params) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:

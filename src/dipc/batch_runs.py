@@ -30,6 +30,7 @@ __all__ = ["BatchRuns", "gather_runs", "common_n", "check_bands"]
 class BatchRuns:
     """The checked per-run inputs (each with 1 row when shared, else N) and N."""
 
+    laws: tuple
     kinds: NDArray[np.int64]
     cps: NDArray[np.float64]
     x0: NDArray[np.float64]
@@ -51,7 +52,7 @@ def gather_runs(
     controllers, x0s, params, disturbance, u_max, track_limit, seed, seeds, n_runs, n, realism, dt, substeps
 ):
     """Step 1: every per-run argument in its array form, and the common number of runs N."""
-    kinds, cps = controllers_arrays(controllers)
+    laws, kinds, cps = controllers_arrays(controllers)
     x0 = per_run(x0s, "x0s", (len(STATE_NAMES),))
     P, Fs = plants_array(params)
     rps, realism_record = realisms_array(realism, float(dt), int(substeps), n)
@@ -86,7 +87,9 @@ def gather_runs(
     if seeds_a.shape[0] not in (1, N):
         raise ValueError(f"seeds must have N = {N} entries, got {seeds_a.shape[0]}")
     seeded = seed is not None or seeds is not None
-    return BatchRuns(kinds, cps, x0, P, ds, dps, u_maxs, track_limits, seeds_a, N, seeded, Fs, rps, realism_record)
+    return BatchRuns(
+        laws, kinds, cps, x0, P, ds, dps, u_maxs, track_limits, seeds_a, N, seeded, Fs, rps, realism_record
+    )
 
 
 def common_n(rows: dict[str, int], n_runs) -> int:

@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from . import kernels
-from .controllers.base import ControllerBase
+from .controllers.law import Law
 from .tables import Status
 
 __all__ = ["rk4_step", "simulate_numpy", "RealismLoop", "applied_force", "advance"]
@@ -106,8 +106,8 @@ def _command(controller, t, y, trig) -> float:
     cosines of ``y``'s angles, used by dipc's own laws as the compiled engine uses them)."""
     if controller is None:
         return 0.0
-    if trig is not None and isinstance(controller, ControllerBase):
-        return float(kernels.control_law_t(controller.kind, controller.packed(), y, *trig))
+    if trig is not None and isinstance(getattr(controller, "law", None), Law):
+        return float(controller.law.py_t(t, y, controller.packed(), *trig))
     return float(controller(t, y.copy()))
 
 

@@ -17,6 +17,7 @@ import numpy as np
 from .params import check_finite
 
 __all__ = [
+    "Note",
     "MAX_STORED_FLOATS",
     "MAX_STEPS",
     "check_number",
@@ -29,6 +30,12 @@ __all__ = [
     "BACKENDS",
     "check_backend",
 ]
+
+
+class Note(UserWarning):
+    """Something a user should know that changes no number: the command line prints it as one
+    ``note:`` line (a law that numba cannot compile, run on the numpy path, say)."""
+
 
 #: The most float64 values one call may store (trajectories and per-sample inputs): 2e8 floats,
 #: 1.6 GB.  A run that needs more is refused before it allocates (:func:`check_storage`).

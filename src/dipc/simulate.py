@@ -26,17 +26,20 @@ from __future__ import annotations
 
 import dataclasses
 import sys
+import warnings
 from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
 
 from . import kernels
+from .controllers.law import Law
 from .loop import RealismLoop, rk4_step, simulate_numpy
 from .model import as_state
 from .params import DIPCParams
 from .realism import Realism
 from .runargs import (
+    Note,
     check_backend,
     check_count,
     check_horizon,
@@ -109,6 +112,26 @@ def _engine():
     except ImportError:
         return None
     return engine
+
+
+def _compiles(engine, controller, backend) -> bool:
+    """Whether numba compiles ``controller``'s law; with ``backend="auto"`` a law that does not
+    falls back to the numpy loop with a :class:`dipc.runargs.Note` (``"compiled"``: ``ValueError``)."""
+    try:
+        engine.engine_of(controller)
+    except engine.LawCompileError as exc:
+        if backend == "compiled":
+            raise ValueError(f"backend='compiled': {exc}") from None
+        if not controller.law.jit:  # a Python callable: the numpy path is what it asked for
+            return False
+        warnings.warn(
+            f"{exc}; running on the numpy path instead, hundreds of times slower per step "
+            "(dipc bench: the rows numpy and compiled)",
+            Note,
+            stacklevel=3,
+        )
+        return False
+    return True
 
 
 def simulate(
@@ -198,6 +221,8 @@ def simulate(
     track_limit = check_limit("track_limit", track_limit)
     seed = check_seed(seed)
     backend = check_backend(backend, method)
+    if isinstance(controller, Law):
+        controller = controller.controller()
     if controller is not None and not callable(controller):
         raise ValueError(f"controller must be callable (t, x) -> u, got {type(controller).__name__}")
     if realism is not None and not isinstance(realism, Realism):
@@ -209,10 +234,10 @@ def simulate(
     d = np.empty(0) if disturbance is None else sample_disturbance(disturbance, np.arange(n) * dt, seed, dt)
 
     engine = None if backend == "numpy" else _engine()
-    compiled = engine is not None and engine.supports(controller)
+    compiled = engine is not None and engine.supports(controller) and _compiles(engine, controller, backend)
     if backend == "compiled" and not compiled:
-        why = "the compiled engine cannot be imported" if engine is None else "it needs one of dipc's controllers"
-        raise ValueError(f"backend='compiled': {why} (or None)")
+        why = "the compiled engine cannot be imported" if engine is None else "it needs a controller with a dipc.Law"
+        raise ValueError(f"backend='compiled': {why} (or None); a plain Python callable runs with backend='numpy'")
     run = engine.simulate_one if compiled else simulate_numpy
     noise_seed = 0 if seed is None else seed
     xs, us, ucs, code, k_last, ys = run(

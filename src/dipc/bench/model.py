@@ -15,6 +15,8 @@ __all__ = [
     "SKIP_NAMES",
     "REALISTIC_FRICTION",
     "REALISTIC_ROW",
+    "USER_LAW_BASELINE",
+    "USER_LAW_ROWS",
     "DT",
     "LANES_ONE",
     "Log",
@@ -34,7 +36,20 @@ __all__ = [
     "paired_times",
 ]
 
-METHODS: tuple[str, ...] = ("python-control", "solve_ivp", "numpy", "compiled", "compiled-realistic", "compiled-batch")
+METHODS: tuple[str, ...] = (
+    "python-control",
+    "solve_ivp",
+    "numpy",
+    "compiled",
+    "compiled-realistic",
+    "compiled-batch",
+    "compiled-user-law",
+    "compiled-batch-user-law",
+)
+#: The built-in law the user-law rows are compared with, in the same run (their extra rows).
+USER_LAW_BASELINE = "lqr"
+#: The rows of the LQR law written as a user would (``examples/user_lqr.py``).
+USER_LAW_ROWS = ("compiled-user-law", "compiled-batch-user-law")
 #: The friction of the realistic row's plant (fields of DIPCParams).
 REALISTIC_FRICTION = {"b0": 0.5, "b1": 0.002, "b2": 0.002, "cf0": 0.3, "cf1": 0.001, "cf2": 0.001}
 REALISTIC_ROW = "compiled-realistic"
@@ -173,8 +188,20 @@ class BenchReport:
         """``(method, time of method / time of fast)`` for every other row of :data:`METHODS` (but the
         realistic row: :attr:`realistic`)."""
         f = self.row(fast)
-        others = [r for r in self.rows if r.method not in (fast, REALISTIC_ROW)]  # that one has its own ratio
+        own = (fast, REALISTIC_ROW, *USER_LAW_ROWS)  # those have their own ratios
+        others = [r for r in self.rows if r.method not in own]
         return [] if f is None else [(r.method, r.seconds / f.seconds) for r in others]
+
+    def user_law_ratios(self) -> list[tuple[str, float]]:
+        """``(row, time of the user's law / time of the built-in LQR in the same run)`` of the user-law rows."""
+        out = []
+        for row, extra in zip(
+            USER_LAW_ROWS, (f"compiled ({USER_LAW_BASELINE})", f"compiled-batch ({USER_LAW_BASELINE})")
+        ):
+            a, b = self.row(row), self.row(extra)
+            if a is not None and b is not None:
+                out.append((row, a.seconds / b.seconds))
+        return out
 
     def lanes_speedup(self) -> float | None:
         a, b = self.row("compiled-batch"), self.row(LANES_ONE)

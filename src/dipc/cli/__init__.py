@@ -15,6 +15,7 @@ import os
 import sys
 import warnings
 
+from ..runargs import Note
 from .common import EXIT_USAGE, CLIError, Parser
 
 __all__ = ["main", "EXIT_OK", "EXIT_USAGE", "EXIT_INTERNAL", "BUG_URL"]
@@ -78,7 +79,8 @@ def _report_warnings(command: str, caught: list) -> None:
         msg = _first_line(w.message)
         if not issubclass(w.category, RuntimeWarning) and msg not in seen:
             seen.add(msg)
-            print(f"dipc {command}: warning: {msg}", file=sys.stderr)
+            what = "note" if issubclass(w.category, Note) else "warning"
+            print(f"dipc {command}: {what}: {msg}", file=sys.stderr)
 
 
 def _run(args) -> int:

@@ -23,9 +23,10 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--controller",
-        choices=sorted(c for c in CONTROLLERS if c != "none"),
         default=None,
-        help="control law (required unless --config has [controller] name)",
+        metavar="NAME",
+        help=f"control law: {', '.join(c for c in CONTROLLERS if c != 'none')} or a user's law (module:attr, "
+        "file.py:attr; required unless --config has [controller] name)",
     )
     p.add_argument("--set", action="append", metavar="NAME=VALUE", default=[], help="controller parameter (repeatable)")
     p.add_argument(

@@ -13,16 +13,14 @@ DEFAULT_FPS = 25.0
 
 
 def controller_list(text: str) -> list[str]:
-    """``"dbsmc,lqr"`` -> ``["dbsmc", "lqr"]``, each a known controller."""
-    from ..controllers import CONTROLLERS
+    """``"dbsmc,lqr"`` -> ``["dbsmc", "lqr"]``, each a controller that resolves
+    (:func:`dipc.cli.options.controller_list`)."""
+    from .options import controller_list as names_of
 
-    names = [n.strip() for n in text.split(",") if n.strip()]
-    if not names:
-        raise argparse.ArgumentTypeError(f"expected one or more comma-separated controllers, got {text!r}")
-    for n in names:
-        if n not in CONTROLLERS:
-            raise argparse.ArgumentTypeError(f"unknown controller {n!r}; choose from {', '.join(sorted(CONTROLLERS))}")
-    return names
+    try:
+        return names_of(text)
+    except CLIError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("--controller: ")) from None
 
 
 def add_animation_options(p, output_option: str = "--output") -> None:

@@ -135,6 +135,12 @@ def print_ratios(rep) -> None:
         ratios = rep.speedups(fast)
         if rep.row(fast) is not None and ratios:  # nothing to compare with when the slower rows were skipped
             print(f"{fast} speed-up: " + ", ".join(f"{x:,.1f}x vs {m}" for m, x in ratios))
+    user = rep.user_law_ratios()
+    if user:
+        print(
+            "the LQR law written as a user would (examples/user_lqr.py), per step: "
+            + ", ".join(f"{m} {x:.3f}x the built-in lqr" for m, x in user)
+        )
     lr = rep.long_run
     if lr is not None:
         a, b = lr.ns_per_step

@@ -13,25 +13,27 @@ def register(sub) -> None:
         "parameters (set them with --set NAME=VALUE). For LQR also the gain K and the "
         "closed-loop poles of the default design.",
     )
-    p.add_argument("name", nargs="?", default=None, help="show only this controller")
+    p.add_argument(
+        "name", nargs="?", default=None, help="show only this controller (a name, module:attr or file.py:attr)"
+    )
     p.set_defaults(handler=run)
 
 
 def run(args) -> int:
     from ..analysis.linear import closed_loop
-    from ..controllers import CONTROLLERS
+    from ..controllers import CONTROLLERS, describe_controller, entry_point_names
     from .common import CLIError
 
-    names = list(CONTROLLERS)
+    names = list(CONTROLLERS) + sorted(entry_point_names())
     if args.name is not None:
-        if args.name not in CONTROLLERS:
-            raise CLIError(f"unknown controller {args.name!r}; choose from {', '.join(CONTROLLERS)}")
         names = [args.name]
     np.set_printoptions(precision=5, suppress=False, linewidth=110)
     for name in names:
-        cls = CONTROLLERS[name]
-        print(f"{name}: {cls.description}")
-        rows = cls.describe()
+        try:
+            description, rows = describe_controller(name)
+        except ValueError as exc:
+            raise CLIError(str(exc)) from None
+        print(f"{name}: {description}")
         if rows:
             w = max(len(r[0]) for r in rows)
             wd = max(len(r[1]) for r in rows)
@@ -41,7 +43,7 @@ def run(args) -> int:
         else:
             print("  (no parameters)")
         if name == "lqr":
-            c = cls()
+            c = CONTROLLERS["lqr"]()
             print(f"  K (default design)   = {np.array2string(c.K, separator=', ')}")
             print(f"  closed-loop poles    = {np.array2string(closed_loop(c).eigenvalues, separator=', ')}")
         print()

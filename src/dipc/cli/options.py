@@ -34,6 +34,8 @@ __all__ = [
     "build_run",
     "flag_type",
     "controller_from",
+    "controller_list",
+    "controller_params",
     "resolve_controller",
 ]
 
@@ -69,9 +71,10 @@ def add_run_options(p) -> None:
 
     p.add_argument(
         "--controller",
-        choices=sorted(CONTROLLERS),
         default=None,
-        help="control law (default: none, or [controller] name in --config)",
+        metavar="NAME",
+        help=f"control law: {', '.join(CONTROLLERS)}, an entry point of dipc.controllers, module.path:attr "
+        "or path/to/file.py:attr (default: none, or [controller] name in --config)",
     )
     p.add_argument(
         "--set",
@@ -175,9 +178,7 @@ def _design_model(plant, src: _Source):
 
 def _controller_settings(name: str, src: _Source) -> tuple[dict[str, str], dict[str, str]]:
     """The controller's ``--set``-style settings and where each came from."""
-    from ..controllers import CONTROLLERS
-
-    valid = {s.name for s in CONTROLLERS[name].specs}
+    valid = {row[0] for row in _described(name)}
     settings: dict[str, str] = {}
     origin: dict[str, str] = {}
     for key, v in src.table("controller").items():
@@ -194,6 +195,38 @@ def _controller_settings(name: str, src: _Source) -> tuple[dict[str, str], dict[
         settings[key] = text
         origin[key] = f"--set {key}"
     return settings, origin
+
+
+def _described(name: str):
+    """The parameter rows of controller ``name``; a name that does not resolve is a CLIError of
+    ``--controller`` (one line: the value and what is wrong)."""
+    from ..controllers import describe_controller
+
+    try:
+        return describe_controller(name)[1]
+    except ValueError as exc:
+        raise CLIError(f"--controller: {exc}") from None
+
+
+def controller_list(text: str, all_names: tuple[str, ...] | None = None) -> list[str]:
+    """``"lqr,laws.py:pd"`` -> ``["lqr", "laws.py:pd"]``, each name resolved (dipc's own, an entry
+    point, ``module:attr``, ``file.py:attr``; ``all`` -> ``all_names`` when given); a bad one is a
+    CLIError of ``--controller`` naming it."""
+    if all_names is not None and text.strip() == "all":
+        return list(all_names)
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise CLIError(f"--controller: expected one or more comma-separated controllers, got {text!r}")
+    if len(set(names)) != len(names):
+        raise CLIError(f"--controller: {text!r} names a controller twice")
+    for n in names:
+        _described(n)
+    return names
+
+
+def controller_params(name: str) -> set[str]:
+    """The parameter names of controller ``name`` (what ``--set`` may set)."""
+    return {row[0] for row in _described(name)}
 
 
 def _controller(src: _Source, model, model_who: str | None):

@@ -16,7 +16,7 @@ import json
 import math
 
 from .common import CLIError, nonnegative_int, parse_assignments, path_arg, positive_int
-from .options import STATE_OPTS, add_run_options, build_run, load_config
+from .options import STATE_OPTS, add_run_options, build_run, controller_list, controller_params, load_config
 
 __all__ = [
     "CONNECT_TIMEOUT_S",
@@ -115,20 +115,10 @@ def parse_pair(text: str | None, option: str) -> tuple[float, float] | None:
 
 
 def _controller_names(text: str) -> list[str]:
-    from ..controllers import CONTROLLERS
-
-    names = list(ALL_CONTROLLERS) if text.strip() == "all" else [n.strip() for n in text.split(",")]
-    for n in names:
-        if n not in CONTROLLERS:
-            raise CLIError(f"--controller: unknown controller {n!r}; choose from {', '.join(CONTROLLERS)} or all")
-    if len(set(names)) != len(names):
-        raise CLIError(f"--controller: {text!r} names a controller twice")
-    return names
+    return controller_list(text, ALL_CONTROLLERS)
 
 
 def _settings_for(names: list[str], items: list[str]) -> dict[str, dict[str, str]]:
-    from ..controllers import CONTROLLERS
-
     per: dict[str, dict[str, str]] = {n: {} for n in names}
     for key, value in parse_assignments(items, "--set").items():
         target, _, pname = key.rpartition(":")
@@ -137,7 +127,7 @@ def _settings_for(names: list[str], items: list[str]) -> dict[str, dict[str, str
                 raise CLIError(f"--set {key}: controller {target!r} is not selected by --controller")
             per[target][pname] = value
             continue
-        takers = [n for n in names if pname in {s.name for s in CONTROLLERS[n].specs}]
+        takers = [n for n in names if pname in controller_params(n)]
         if not takers:
             raise CLIError(f"--set: no selected controller has a parameter {pname!r}")
         for n in takers:

@@ -137,7 +137,7 @@ def build_problem(args: argparse.Namespace):
     controller = spec["controller"]
     if controller.name == "none":
         raise CLIError("--controller is required (dbsmc, lqr or smc)")
-    args.controller_name = controller.name
+    args.controller_name = args.controller or controller.name
     weights = {}
     for k, v in parse_assignments(args.weight, "--weight").items():
         try:
@@ -161,7 +161,8 @@ def build_problem(args: argparse.Namespace):
         space = make_space(controller, bounds)
         scenarios = make_scenarios(args.scenarios, args.scenario_seed, plant=spec["params"], t_final=spec["t_final"])
     except ValueError as exc:
-        raise CLIError(str(exc)) from None
+        msg = str(exc)
+        raise CLIError(f"--{msg}" if msg.startswith("controller:") else msg) from None
     return Problem(
         space,
         cost,

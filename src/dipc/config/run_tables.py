@@ -29,16 +29,23 @@ def _plant_fields(_raw: Mapping[str, Any]) -> tuple[Field, ...]:
 def _controller_fields(raw: Mapping[str, Any]) -> tuple[Field, ...]:
     """``name`` and the parameters of the controller it names (their ranges are checked by the
     controller itself; see ``dipc controllers``)."""
-    from ..controllers import CONTROLLERS
+    from ..controllers import CONTROLLERS, Law, resolve
 
-    name_field = Field("name", "str", choices=tuple(CONTROLLERS), default="none", help="control law")
+    name_field = Field("name", "str", default="none", help="control law (a name, module:attr or file.py:attr)")
     name = raw.get("name")
     # without a name (given on the command line instead) any controller's parameter may appear
-    classes = [CONTROLLERS[name]] if isinstance(name, str) and name in CONTROLLERS else list(CONTROLLERS.values())
+    specs = [s for cls in CONTROLLERS.values() for s in cls.specs]
+    if isinstance(name, str) and name in CONTROLLERS:
+        specs = list(CONTROLLERS[name].specs)
+    elif isinstance(name, str):
+        try:
+            target = resolve(name)
+        except ValueError:
+            target = None  # the run's controller check names the value and what is wrong
+        specs = list(target.params) if isinstance(target, Law) else list(getattr(target, "specs", ()))
     params: dict[str, Field] = {}
-    for cls in classes:
-        for s in cls.specs:
-            params.setdefault(s.name, Field(s.name, "vector" if s.vector else "float", s.unit, length=s.vector))
+    for s in specs:
+        params.setdefault(s.name, Field(s.name, "vector" if s.vector else "float", s.unit, length=s.vector))
     return (name_field, *params.values())
 
 

@@ -1,15 +1,17 @@
 """Controllers: the paper's DB-SMC, the LQR baseline, a classical SMC, and no control.
 
-``CONTROLLERS`` maps the CLI names to the classes; :func:`make_controller` builds one from
-``--set NAME=VALUE`` strings.
+``CONTROLLERS`` maps the CLI names to the classes; :func:`make_controller` builds one from a name
+(dipc's own, an entry point, ``module:attr`` or ``file.py:attr``: :mod:`.registry`) and
+``--set NAME=VALUE`` strings.  :class:`Law` is the one law interface (:mod:`.law`).
 """
 
 from __future__ import annotations
 
-from ..params import DIPCParams
 from .base import Controller, ControllerBase, NoControl, ParamSpec
 from .dbsmc import DBSMC
+from .law import Law, LawController, Param, law
 from .lqr import LQR, LQRDesign, lqr_design
+from .registry import CONTROLLERS, PythonController, describe_controller, entry_point_names, make_controller, resolve
 from .smc import SMC, ackermann_surface
 
 __all__ = [
@@ -18,6 +20,10 @@ __all__ = [
     "ControllerBase",
     "NoControl",
     "ParamSpec",
+    "Law",
+    "LawController",
+    "Param",
+    "law",
     "DBSMC",
     "LQR",
     "LQRDesign",
@@ -25,20 +31,8 @@ __all__ = [
     "SMC",
     "ackermann_surface",
     "make_controller",
+    "resolve",
+    "describe_controller",
+    "entry_point_names",
+    "PythonController",
 ]
-
-CONTROLLERS: dict[str, type[ControllerBase]] = {
-    "dbsmc": DBSMC,
-    "lqr": LQR,
-    "smc": SMC,
-    "none": NoControl,
-}
-
-
-def make_controller(
-    name: str, settings: dict[str, str] | None = None, model: DIPCParams | None = None
-) -> ControllerBase:
-    """Controller ``name`` (one of ``CONTROLLERS``) with ``settings`` as ``--set`` strings."""
-    if name not in CONTROLLERS:
-        raise ValueError(f"unknown controller {name!r}; choose from {', '.join(CONTROLLERS)}")
-    return CONTROLLERS[name].from_settings(settings or {}, model)

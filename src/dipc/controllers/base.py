@@ -4,15 +4,15 @@ A controller is a frozen dataclass of gains plus the model parameters it was des
 callable as ``(t, x) -> u`` [N], carries no state from one call (or run) to the next, has a
 ``name`` and reports its parameters with :meth:`Controller.params_dict`.
 
-Each law is evaluated by :func:`dipc.kernels.control_law` on a packed float64 vector
-(:meth:`Controller.packed`), the same function the compiled engine calls, so the Python call and
-the compiled call cannot disagree.
+Each controller class is the design step of one :class:`dipc.Law` (its class attribute ``law``):
+it turns gains and a design model into the law's parameter vector (:meth:`ControllerBase.packed`),
+and the law, a kernel of :mod:`dipc.kernels.laws`, is what runs, in Python and in the compiled
+engine alike, so the two cannot disagree.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar, Protocol, runtime_checkable
 
@@ -20,8 +20,12 @@ import numpy as np
 
 from .. import kernels
 from ..params import DIPCParams, check_finite, check_positive  # noqa: F401 (re-exported)
+from .law import Law, Param, parse_vector
 
-__all__ = ["Controller", "ControllerBase", "ParamSpec", "parse_vector", "check_positive", "check_finite"]
+__all__ = ["Controller", "ControllerBase", "ParamSpec", "parse_vector", "check_positive", "check_finite", "NO_CONTROL"]
+
+#: The law of no control, ``u = 0``.
+NO_CONTROL = Law(kernels.no_control, name="none", description="no control: u = 0", fn_t=kernels.no_control_t, length=0)
 
 
 @runtime_checkable
@@ -31,28 +35,8 @@ class Controller(Protocol):
     def __call__(self, t: float, x: np.ndarray) -> float: ...
 
 
-@dataclass(frozen=True)
-class ParamSpec:
-    """Documentation of one controller parameter (for ``dipc controllers`` and ``--set``)."""
-
-    name: str
-    unit: str
-    description: str
-    vector: int = 0  # 0: scalar; n > 0: comma-separated vector of length n
-
-
-def parse_vector(text: str, n: int, name: str) -> tuple[float, ...]:
-    parts = [p for p in str(text).replace(";", ",").split(",") if p.strip() != ""]
-    if len(parts) != n:
-        raise ValueError(f"{name} needs {n} comma-separated numbers, got {text!r}")
-    try:
-        values = tuple(float(p) for p in parts)
-    except ValueError:
-        raise ValueError(f"{name} needs {n} comma-separated numbers, got {text!r}") from None
-    for v in values:
-        if not math.isfinite(v):
-            raise ValueError(f"{name} must be finite, got {text!r}")
-    return values
+#: The declaration of one controller parameter (the same class as a user law's :class:`dipc.Param`).
+ParamSpec = Param
 
 
 @dataclass(frozen=True)
@@ -60,7 +44,7 @@ class ControllerBase:
     """Common machinery: packing, calling, parameter reporting and ``--set`` parsing."""
 
     name: ClassVar[str] = "none"
-    kind: ClassVar[int] = kernels.KIND_NONE
+    law: ClassVar[Law] = NO_CONTROL
     description: ClassVar[str] = "no control: u = 0"
     specs: ClassVar[tuple[ParamSpec, ...]] = ()
 
@@ -80,7 +64,7 @@ class ControllerBase:
         pass
 
     def _pack(self) -> np.ndarray:
-        return np.zeros(1)
+        return np.zeros(0)
 
     def _model_friction(self) -> np.ndarray:
         """The design model's friction as packed for the laws (:data:`dipc.kernels.FRIC_LEN` entries):
@@ -91,11 +75,11 @@ class ControllerBase:
 
     # -- interface --
     def packed(self) -> np.ndarray:
-        """Packed float64 parameter vector read by :func:`dipc.kernels.control_law`."""
+        """The law's parameter vector ``p`` (read-only float64)."""
         return self._packed
 
     def __call__(self, t: float, x) -> float:
-        return float(kernels.control_law(self.kind, self._packed, np.asarray(x, dtype=np.float64)))
+        return float(self.law.py(t, np.asarray(x, dtype=np.float64), self._packed))
 
     def params_dict(self) -> dict[str, Any]:
         """Gains and settings for the record (vectors as lists), plus the design model."""

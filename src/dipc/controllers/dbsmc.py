@@ -37,6 +37,7 @@ import numpy as np
 from .. import kernels
 from .. import model as _model
 from .base import ControllerBase, ParamSpec, check_finite, check_positive
+from .law import Law
 
 __all__ = ["DBSMC"]
 
@@ -46,8 +47,14 @@ class DBSMC(ControllerBase):
     """The paper's DB-SMC with its section-4 gains as defaults (see the module table)."""
 
     name: ClassVar[str] = "dbsmc"
-    kind: ClassVar[int] = kernels.KIND_DBSMC
     description: ClassVar[str] = "Decoupled backstepping sliding-mode control, paper eq. (10)-(25)"
+    law: ClassVar[Law] = Law(
+        kernels.dbsmc_law,
+        name="dbsmc",
+        description="Decoupled backstepping sliding-mode control, paper eq. (10)-(25)",
+        fn_t=kernels.dbsmc_law_t,
+        length=kernels.DB_LEN,
+    )
     specs: ClassVar[tuple[ParamSpec, ...]] = (
         ParamSpec("yd0", "m", "cart set point y_d0 (eq. 10)"),
         ParamSpec("yd1", "rad", "reference of phi1, y_d1 (eq. 10)"),

@@ -10,6 +10,7 @@ import numpy as np
 from .. import kernels
 from .. import model as _model
 from .base import ControllerBase, ParamSpec, check_finite, check_positive
+from .law import Law
 
 __all__ = ["LQR", "LQRDesign", "lqr_design", "DEFAULT_Q", "DEFAULT_R"]
 
@@ -74,8 +75,14 @@ class LQR(ControllerBase):
     """
 
     name: ClassVar[str] = "lqr"
-    kind: ClassVar[int] = kernels.KIND_LQR
     description: ClassVar[str] = "LQR on the upright linearization (scipy solve_continuous_are)"
+    law: ClassVar[Law] = Law(
+        kernels.lqr_law,
+        name="lqr",
+        description="LQR on the upright linearization (scipy solve_continuous_are)",
+        fn_t=kernels.lqr_law_t,
+        length=kernels.LQR_LEN,
+    )
     specs: ClassVar[tuple[ParamSpec, ...]] = (
         ParamSpec("Q", "SI^-2", "diagonal state weights q1..q6 (paper state order)", vector=6),
         ParamSpec("R", "1/N^2", "input weight"),

@@ -22,6 +22,7 @@ import numpy as np
 from .. import kernels
 from .. import model as _model
 from .base import ControllerBase, ParamSpec, check_finite, check_positive
+from .law import Law
 
 __all__ = ["SMC", "ackermann_surface", "DEFAULT_POLES"]
 
@@ -53,8 +54,14 @@ class SMC(ControllerBase):
     """Conventional SMC: one linear surface, nonlinear equivalent control, boundary-layer switching."""
 
     name: ClassVar[str] = "smc"
-    kind: ClassVar[int] = kernels.KIND_SMC
     description: ClassVar[str] = "classical SMC: Ackermann surface, nonlinear equivalent control, boundary layer"
+    law: ClassVar[Law] = Law(
+        kernels.smc_law,
+        name="smc",
+        description="classical SMC: Ackermann surface, nonlinear equivalent control, boundary layer",
+        fn_t=kernels.smc_law_t,
+        length=kernels.SMC_LEN,
+    )
     specs: ClassVar[tuple[ParamSpec, ...]] = (
         ParamSpec("poles", "1/s", "five real sliding poles (negative), Ackermann design", vector=5),
         ParamSpec("lam", "1/s", "linear reaching gain"),

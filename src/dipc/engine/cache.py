@@ -46,6 +46,7 @@ __all__ = [
     "SOURCE_KEY",
     "CACHE_DIR",
     "jit",
+    "law_cache_dir",
     "INLINE_THRESHOLD",
     "inlining",
     "with_inlining",
@@ -121,6 +122,25 @@ def _prepare_cache_dir(base: Path, key: str) -> Path:
 SOURCE_KEY = source_key()
 CACHE_DIR = _prepare_cache_dir(_cache_base(), SOURCE_KEY)
 _COMPILED = {}
+#: The directory :func:`jit` caches in: :data:`CACHE_DIR`, or a law's own (:func:`law_cache_dir`).
+_JIT_DIR = [CACHE_DIR]
+
+
+@contextmanager
+def law_cache_dir(key: str):
+    """Functions made by :func:`jit` inside this block cache in ``CACHE_DIR/laws/<key>`` (the engine's
+    modules compiled for one law, :func:`dipc.engine.for_law`: numba names a cache entry by the module's
+    last name and the function, so each law's instance needs a directory of its own)."""
+    path = CACHE_DIR / "laws" / key
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        pass
+    _JIT_DIR.append(path)
+    try:
+        yield path
+    finally:
+        _JIT_DIR.pop()
 
 
 def jit(parallel: bool = False, **kw):
@@ -130,13 +150,13 @@ def jit(parallel: bool = False, **kw):
 
     def deco(fn):
         old = numba.config.CACHE_DIR
-        numba.config.CACHE_DIR = str(CACHE_DIR)
+        numba.config.CACHE_DIR = str(_JIT_DIR[-1])
         try:
             disp = numba.njit(cache=True, parallel=parallel, fastmath=False, error_model="numpy", **kw)(fn)
         finally:
             numba.config.CACHE_DIR = old
         disp = with_inlining(disp)
-        _COMPILED[fn.__name__] = disp
+        _COMPILED[f"{fn.__module__}.{fn.__name__}"] = disp
         return disp
 
     return deco

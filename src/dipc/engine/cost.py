@@ -1,40 +1,26 @@
-"""The cost of one compiled evaluation of a control law (for ``dipc bench``)."""
+"""The compiled loop behind the cost of one evaluation of a control law (``dipc bench``).
+
+Compiled per law, as :mod:`.single` (:func:`dipc.engine.for_law`); :func:`dipc.engine.law_cost`
+times it.
+"""
 
 from __future__ import annotations
 
-import time
+from .cache import jit
+from .law import LAW
 
-import numpy as np
-
-from .. import kernels
-from .cache import compile_inlined, jit
-from .single import controller_spec
-
-__all__ = ["law_cost"]
+__all__ = ["law_loop"]
 
 
 @jit()
-def _law_loop(kind, cp, states, reps):
+def law_loop(cp, states, reps):
+    """The sum of ``reps`` evaluations of the law, cycling through the rows of ``states`` (m, 6)."""
     acc = 0.0
     m = states.shape[0]
     j = 0
     for _ in range(reps):
-        acc += kernels.control_law(
-            kind, cp, (states[j, 0], states[j, 1], states[j, 2], states[j, 3], states[j, 4], states[j, 5])
-        )
+        acc += LAW(0.0, (states[j, 0], states[j, 1], states[j, 2], states[j, 3], states[j, 4], states[j, 5]), cp)
         j += 1
         if j == m:
             j = 0
     return acc
-
-
-def law_cost(controller, states, reps: int = 1_000_000) -> float:
-    """Seconds per compiled evaluation of ``controller``'s law (one timed loop of ``reps`` calls
-    cycling through ``states``, shape (m, 6); includes ~1 ns of loop overhead)."""
-    kind, cp = controller_spec(controller)
-    states = np.ascontiguousarray(states, dtype=np.float64)
-    compile_inlined(_law_loop, (kind, cp, states, 10))
-    _law_loop(kind, cp, states, 10)
-    t0 = time.perf_counter()
-    _law_loop(kind, cp, states, int(reps))
-    return (time.perf_counter() - t0) / int(reps)

@@ -3,7 +3,8 @@
 A summaries-only batch sends queues of runs through :data:`LANES` lanes in lock step
 (:func:`lanes_queue`): every per-lane quantity lives in one workspace array indexed
 ``[row, lane]``, and each phase of a step (measure and check; sin/cos; control law; force; RK4)
-is a loop over the lanes that calls the same kernels as :func:`dipc.engine.single.run_one`.  Each lane keeps its own
+is a loop over the lanes that calls the same kernels as :func:`dipc.engine.single.run_one` (and the
+law this module instance was compiled with, :mod:`dipc.engine.law`).  Each lane keeps its own
 sample index; a lane whose run ends writes the run's summary and takes the next run of the queue.  With the kernels inlined, LLVM vectorises the law
 and RK4 loops across lanes (4 doubles per AVX2 instruction).  The RK4 lanes use the branch-free
 polynomial stage shifts of :func:`dipc.kernels.rk4_stages`; a lane whose stage offsets reach
@@ -21,6 +22,7 @@ from numba import prange
 
 from .. import kernels
 from .cache import jit
+from .law import LANE_PARAMS, LAW_T, PLEN
 from .noise import disturbance
 from .summaries import acc_init, acc_update, u_update, write_summary
 
@@ -40,8 +42,8 @@ _WUA = 17  # applied force (saturated, plus disturbance)
 _WM = 18  # largest stage offset of the step (kernels.rk4_stages)
 _WLIVE = 19  # 1 while the run goes on, 0 once it has ended
 _WP = 20  # plant parameters (10)
-_WCP = 30  # packed controller (kernels.CP_MAX rows)
-_WACC = _WCP + kernels.CP_MAX  # metric accumulators of x0, phi1, phi2 (3 x 8, see acc_init)
+_WCP = 30  # the law's parameter vector (PLEN rows)
+_WACC = _WCP + PLEN  # metric accumulators of x0, phi1, phi2 (3 x 8, see acc_init)
 _WUM = _WACC + 24  # u_peak, u_eff, u_tv, u_prev
 _WCODE = _WUM + 4  # status code (as a float)
 _WKLAST = _WCODE + 1  # last sample (as a float)
@@ -49,11 +51,8 @@ _WUMAX = _WKLAST + 1  # saturation limit
 _WTRACK = _WUMAX + 1  # track limit
 _WRUN = _WTRACK + 1  # index of the lane's run (-1: the lane is idle)
 _WK = _WRUN + 1  # the lane's sample index k
-_WKIND = _WK + 1  # the lane's controller kind
-_WEND = _WKIND + 1  # 1 when the lane's run has just ended (failed, or reached its last sample)
+_WEND = _WK + 1  # 1 when the lane's run has just ended (failed, or reached its last sample)
 _WROWS = _WEND + 1
-if kernels.CP_MAX != 34:  # _lane_packed reads 34 rows
-    raise RuntimeError("dipc.engine: the lanes workspace layout does not match kernels.CP_MAX")
 
 
 @jit(inline="always")
@@ -85,47 +84,6 @@ def _lane_params(WS, j):
 
 
 @jit(inline="always")
-def _lane_packed(WS, j):
-    o = _WCP
-    return (
-        WS[o, j],
-        WS[o + 1, j],
-        WS[o + 2, j],
-        WS[o + 3, j],
-        WS[o + 4, j],
-        WS[o + 5, j],
-        WS[o + 6, j],
-        WS[o + 7, j],
-        WS[o + 8, j],
-        WS[o + 9, j],
-        WS[o + 10, j],
-        WS[o + 11, j],
-        WS[o + 12, j],
-        WS[o + 13, j],
-        WS[o + 14, j],
-        WS[o + 15, j],
-        WS[o + 16, j],
-        WS[o + 17, j],
-        WS[o + 18, j],
-        WS[o + 19, j],
-        WS[o + 20, j],
-        WS[o + 21, j],
-        WS[o + 22, j],
-        WS[o + 23, j],
-        WS[o + 24, j],
-        WS[o + 25, j],
-        WS[o + 26, j],
-        WS[o + 27, j],
-        WS[o + 28, j],
-        WS[o + 29, j],
-        WS[o + 30, j],
-        WS[o + 31, j],
-        WS[o + 32, j],
-        WS[o + 33, j],
-    )
-
-
-@jit(inline="always")
 def _acc_load(WS, o, j):
     """The accumulators of :func:`acc_init` stored in rows ``o .. o+7`` of lane ``j``."""
     return (WS[o, j], WS[o + 1, j], WS[o + 2, j], WS[o + 3, j], WS[o + 4, j], WS[o + 5, j], WS[o + 6, j], WS[o + 7, j])
@@ -144,13 +102,18 @@ def _acc_store(WS, o, j, A):
 
 
 @jit(inline="always")
-def _lanes_law(kind, WS, W):
-    """Commanded force of every lane; ``kind >= 0``: every lane has that kind (the loop then holds
-    one law and vectorises), ``kind < 0``: each lane's own kind."""
+def _lanes_law(WS, W, dt):
+    """Commanded force of every lane: the law (:mod:`dipc.engine.law`) on the lane's state, at the
+    lane's time, with its parameters read as a tuple (``LANE_PARAMS``), so the loop vectorises."""
     for j in range(W):
-        kk = kind if kind >= 0 else np.int64(WS[_WKIND, j])
-        WS[_WUC, j] = kernels.control_law_t(
-            kk, _lane_packed(WS, j), _lane_state(WS, _WX, j), WS[_WS, j], WS[_WS + 1, j], WS[_WS + 2, j], WS[_WS + 3, j]
+        WS[_WUC, j] = LAW_T(
+            WS[_WK, j] * dt,
+            _lane_state(WS, _WX, j),
+            LANE_PARAMS(WS, _WCP, j),
+            WS[_WS, j],
+            WS[_WS + 1, j],
+            WS[_WS + 2, j],
+            WS[_WS + 3, j],
         )
 
 
@@ -217,7 +180,7 @@ def _lanes_flush(WS, W):
 
 
 @jit(inline="always")
-def _lane_load(WS, j, i, kinds, cps, x0s, Ps, u_maxs, track_limits, n, L):
+def _lane_load(WS, j, i, cps, x0s, Ps, u_maxs, track_limits, n, L):
     """Put run ``i`` into lane ``j`` at its sample 0."""
     x0 = run_row(x0s, i)
     P = run_row(Ps, i)
@@ -231,7 +194,6 @@ def _lane_load(WS, j, i, kinds, cps, x0s, Ps, u_maxs, track_limits, n, L):
     WS[_WLIVE, j] = 1.0
     WS[_WRUN, j] = i
     WS[_WK, j] = 0.0
-    WS[_WKIND, j] = run_row(kinds, i)
     WS[_WEND, j] = 0.0
     WS[_WCODE, j] = 0.0
     WS[_WKLAST, j] = n
@@ -277,23 +239,21 @@ def _lane_measure(WS, j, n, b0, b1, b2):
 
 
 @jit()
-def lanes_queue(
-    lo, hi, W, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, summ
-):
+def lanes_queue(lo, hi, W, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, summ):
     """Runs ``lo .. hi-1`` through ``W`` lanes in lock step, summaries only (the semantics of
     :func:`run_one`, which the tests check bit for bit).  A lane whose run ends writes the run's
     summary and takes the next run of the queue, so runs that end early leave no lane idle until
-    the queue runs out.  ``kind``: the runs' common controller kind, or -1 when mixed."""
+    the queue runs out.  Every run has this module's law (:mod:`dipc.engine.law`)."""
     W = min(W, hi - lo)
     h = dt / substeps
     WS = np.zeros((_WROWS, W))
     has_d = ds.shape[1] > 0
     has_dp = dps.shape[1] > 0
-    L = min(cps.shape[1], kernels.CP_MAX)
+    L = min(cps.shape[1], PLEN)
     b0, b1, b2 = bands[0], bands[1], bands[2]
     nxt = lo
     for j in range(W):
-        _lane_load(WS, j, nxt, kinds, cps, x0s, Ps, u_maxs, track_limits, n, L)
+        _lane_load(WS, j, nxt, cps, x0s, Ps, u_maxs, track_limits, n, L)
         nxt += 1
     while True:
         # ---- each lane's current sample: measure, then the failure check
@@ -317,7 +277,7 @@ def lanes_queue(
                     summ[np.int64(WS[_WRUN, j])],
                 )
                 if nxt < hi:
-                    _lane_load(WS, j, nxt, kinds, cps, x0s, Ps, u_maxs, track_limits, n, L)
+                    _lane_load(WS, j, nxt, cps, x0s, Ps, u_maxs, track_limits, n, L)
                     nxt += 1
                     _lane_measure(WS, j, n, b0, b1, b2)
                 else:
@@ -329,16 +289,7 @@ def lanes_queue(
             break
         # ---- control over [t_k, t_k+1) of every lane
         _lanes_trig(WS, W)
-        if kind == kernels.KIND_DBSMC:
-            _lanes_law(kernels.KIND_DBSMC, WS, W)
-        elif kind == kernels.KIND_LQR:
-            _lanes_law(kernels.KIND_LQR, WS, W)
-        elif kind == kernels.KIND_SMC:
-            _lanes_law(kernels.KIND_SMC, WS, W)
-        elif kind == kernels.KIND_NONE:
-            _lanes_law(kernels.KIND_NONE, WS, W)
-        else:
-            _lanes_law(-1, WS, W)
+        _lanes_law(WS, W, dt)
         if has_d or has_dp:
             for j in range(W):
                 ua = kernels.saturate(WS[_WUC, j], WS[_WUMAX, j])
@@ -374,21 +325,12 @@ def lanes_queue(
 
 
 @jit(parallel=True)
-def batch_lanes(
-    count, lanes, queue, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, summ
-):
+def batch_lanes(count, lanes, queue, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, summ):
     """Summaries of runs ``0 .. count-1``: queues of ``queue`` runs, each through ``lanes`` lanes in
     lock step (:func:`lanes_queue`), queues in parallel."""
     nq = (count + queue - 1) // queue
     for b in prange(nq):
         lo = np.int64(b) * queue
         hi = min(count, lo + queue)
-        kind = np.int64(kinds[0]) if kinds.shape[0] == 1 else np.int64(kinds[lo])
-        if kinds.shape[0] > 1:
-            for i in range(lo + 1, hi):
-                if kinds[i] != kind:
-                    kind = np.int64(-1)
-        lanes_queue(
-            lo, hi, lanes, kind, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, summ
-        )
+        lanes_queue(lo, hi, lanes, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, summ)
     return count

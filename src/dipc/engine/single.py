@@ -1,6 +1,7 @@
 """The single-run driver: the zero-order-hold closed loop of one run, compiled.
 
-It mirrors :func:`dipc.simulate.simulate`'s numpy loop line for line and calls the same kernels,
+The law is the one this module was compiled with (:mod:`dipc.engine.law`; one instance of the module
+per law, :func:`dipc.engine.for_law`).  It mirrors :func:`dipc.simulate.simulate`'s numpy loop line for line and calls the same kernels,
 so the two agree to rounding (tested <= 1e-12, in practice bitwise), the realism of
 :class:`dipc.Realism` (actuator lag and slew limit, sensor noise, quantisation, differenced
 velocities, delay) and the plant's friction included.  One difference of form: with a delay of
@@ -17,24 +18,12 @@ import math
 import numpy as np
 
 from .. import kernels
-from ..controllers.base import ControllerBase, NoControl
 from .cache import jit
+from .law import LAW, LAW_T
 from .noise import disturbance
 from .summaries import acc_init, acc_update, u_update, write_summary
 
-__all__ = ["supports", "controller_spec", "rk4", "rk4_step", "failure_code", "run_one", "simulate_one"]
-
-
-def supports(controller) -> bool:
-    """True for ``None`` and dipc's own controllers (whose law is a kernel)."""
-    return controller is None or isinstance(controller, ControllerBase)
-
-
-def controller_spec(controller) -> tuple[int, np.ndarray]:
-    """``(kind, packed parameters)`` of a dipc controller (``None`` -> no control)."""
-    if controller is None:
-        controller = NoControl()
-    return controller.kind, np.ascontiguousarray(controller.packed(), dtype=np.float64)
+__all__ = ["rk4", "rk4_step", "failure_code", "run_one"]
 
 
 @jit(inline="always")
@@ -59,9 +48,11 @@ def failure_code(x, track_limit):
 
 
 @jit(inline="always")
-def _sense_command(kind, cp, x, k, dt, rp, qp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2):
-    """Measure ``x_k``, evaluate the law on it and return ``(the command of sample max(k - d, 0),
-    the measurement y_k, the sensor's memory)``.
+def _sense_command(cp, x, k, dt, rp, qp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2):
+    """Measure ``x_k``, evaluate the law on it and return ``(the command of sample k, which sees
+    y_max(k - d, 0), the measurement y_k, the sensor's memory)``.  The law is evaluated at the time of
+    the sample whose command it gives (``(k + d) dt``), as the numpy loop evaluates it on the delayed
+    measurement at ``k dt``.
 
     The delay is applied to the command, not to the measurement: the laws are pure functions of
     what they see, so ``law(y_{k-d})`` is the same number whether ``y`` or the command waits in the
@@ -76,17 +67,16 @@ def _sense_command(kind, cp, x, k, dt, rp, qp, sseed, nb, mem, cbuf, nd, s1, c1,
     if b == 0:
         kernels.noise_block(sseed, k, rp, nb)
     n = (nb[b, 0], nb[b, 1], nb[b, 2], nb[b, 3], nb[b, 4], nb[b, 5])
-    y, t, mem = kernels.sense(x, k, dt, rp, qp, n, mem, s1, c1, s2, c2)
-    u = kernels.control_law_t(kind, cp, y, t[0], t[1], t[2], t[3])
+    y, tr, mem = kernels.sense(x, k, dt, rp, qp, n, mem, s1, c1, s2, c2)
     if nd == 0:
-        return u, y, mem
-    if k == 0:
-        for i in range(nd):
-            cbuf[i] = u
-        return u, y, mem
+        return LAW_T(k * dt, y, cp, tr[0], tr[1], tr[2], tr[3]), y, mem
+    if k == 0:  # the samples 1 .. d see y_0 too, each at its own time
+        for m in range(1, nd + 1):
+            cbuf[m % nd] = LAW_T(m * dt, y, cp, tr[0], tr[1], tr[2], tr[3])
+        return LAW_T(0.0, y, cp, tr[0], tr[1], tr[2], tr[3]), y, mem
     i = k % nd
     out = cbuf[i]
-    cbuf[i] = u
+    cbuf[i] = LAW_T((k + nd) * dt, y, cp, tr[0], tr[1], tr[2], tr[3])  # the command of sample k + d
     return out, y, mem
 
 
@@ -122,7 +112,7 @@ def _record_seen(ys, y, k, nd, n, dec, yph, yrow, k_tail):
 
 @jit()
 def run_one(
-    kind, cp, x0, P, F, rp, qp, n, dt, substeps, d_row, dp, seed, u_max, track_limit, bands, dec, xs, us, ucs, ys, summ
+    cp, x0, P, F, rp, qp, n, dt, substeps, d_row, dp, seed, u_max, track_limit, bands, dec, xs, us, ucs, ys, summ
 ):
     """The ZOH closed loop of one run (semantics of ``dipc.simulate``'s numpy loop).
 
@@ -219,10 +209,10 @@ def run_one(
         s2 = math.sin(x[4])
         c2 = math.cos(x[4])
         if rp is None:
-            uc = kernels.control_law_t(kind, cp, x, s1, c1, s2, c2)
+            uc = LAW_T(k * dt, x, cp, s1, c1, s2, c2)
         else:
             if sens:  # the controller sees the measurement of sample max(k - d, 0)
-                uc, y, mem = _sense_command(kind, cp, x, k, dt, rp, qp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2)
+                uc, y, mem = _sense_command(cp, x, k, dt, rp, qp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2)
                 if rec_y:
                     _record_seen(ys, y, k, nd, n, dec, yph, yrow, k_tail)
                 yph += 1
@@ -230,7 +220,7 @@ def run_one(
                     yph = 0
                     yrow += 1
             else:
-                uc = kernels.control_law_t(kind, cp, x, s1, c1, s2, c2)
+                uc = LAW_T(k * dt, x, cp, s1, c1, s2, c2)
                 if rec_y and grid:
                     for i in range(6):
                         ys[r, i] = x[i]
@@ -271,15 +261,15 @@ def run_one(
     # ---- the entry at k_last: the held force on failure, the final command otherwise
     if code == 0:
         if rp is None:
-            uc = kernels.control_law(kind, cp, x)
+            uc = LAW(n * dt, x, cp)
         else:
             if sens:
                 s1, c1, s2, c2 = math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4])
-                uc, y, mem = _sense_command(kind, cp, x, n, dt, rp, qp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2)
+                uc, y, mem = _sense_command(cp, x, n, dt, rp, qp, sseed, nb, mem, cbuf, nd, s1, c1, s2, c2)
                 if rec_y:
                     _record_seen(ys, y, n, nd, n, dec, yph, yrow, k_tail)
             else:
-                uc = kernels.control_law(kind, cp, x)
+                uc = LAW(n * dt, x, cp)
                 if rec_y and n % dec == 0:
                     for i in range(6):
                         ys[n // dec, i] = x[i]
@@ -327,67 +317,3 @@ def run_one(
     if do_sum:
         write_summary(code, k_last, x, A0, A1, A2, u_peak, u_eff, u_tv, dt, summ)
     return code, k_last
-
-
-_EMPTY1 = np.empty(0)
-_EMPTY2 = np.empty((0, 6))
-
-
-def _outputs(rows, measured):
-    """The run's records ``(xs, us, ucs, ys)`` (``ys`` empty unless ``measured``), views of one block.
-
-    One allocation, not four: glibc returns the top of its heap to the system when more than its trim
-    threshold (twice the largest block it has freed from a mapping) is free there, and the four arrays
-    of a realistic run (1.1 MB at 10^4 samples) freed together crossed it: every run of a loop faulted
-    its pages in afresh (about 200 faults per run, tested).  One block raises the threshold to its own
-    size (``docs/performance.md``); a record kept alone keeps it alive (<= 14 floats per sample)."""
-    blk = np.empty(rows * (14 if measured else 8))
-    xs = blk[: 6 * rows].reshape(rows, 6)
-    us = blk[6 * rows : 7 * rows]
-    ucs = blk[7 * rows : 8 * rows]
-    ys = blk[8 * rows :].reshape(rows, 6) if measured else _EMPTY2
-    return xs, us, ucs, ys
-
-
-def simulate_one(
-    controller, x0, params, n, dt, substeps, d, u_max, track_limit, realism=None, seed=0, record_every=1, measured=True
-):
-    """Compiled counterpart of the numpy loop of :func:`dipc.simulate` (same arguments and returns).
-
-    ``d``: the disturbance samples (``n``, or 0 for none).  Stores every ``record_every``-th sample
-    and the last one (:func:`dipc.runargs.recorded_samples`): returns ``(xs, us, ucs, code, k_last,
-    ys)`` with one row per stored sample; ``ys``: the measured states when ``realism`` has a sensor
-    effect and ``measured`` (default), else ``None`` (the same run, without that record).
-    """
-    kind, cp = controller_spec(controller)
-    rows = n // record_every + 2  # the grid and a tail row for an off-grid last sample
-    rp = None if realism is None or realism.is_ideal else realism.packed(dt, substeps, n)
-    xs, us, ucs, ys = _outputs(rows, measured and rp is not None and realism.has_sensor)
-    args = (
-        kind,
-        cp,
-        np.ascontiguousarray(x0, dtype=np.float64),
-        params.as_array(),
-        params.friction() if params.has_friction else None,
-        rp,
-        kernels.quantizing(rp),
-        int(n),
-        float(dt),
-        int(substeps),
-        np.ascontiguousarray(d, dtype=np.float64),
-        _EMPTY1,
-        np.uint64(seed),
-        -1.0 if u_max is None else float(u_max),
-        -1.0 if track_limit is None else float(track_limit),
-        np.zeros(3),
-        int(record_every),
-        xs,
-        us,
-        ucs,
-        ys,
-        _EMPTY1,
-    )
-    code, k_last = run_one(*args)
-    k_last = int(k_last)
-    m = k_last // record_every + 1 + (k_last % record_every != 0)
-    return xs[:m], us[:m], ucs[:m], int(code), k_last, (ys[:m] if ys.shape[0] else None)

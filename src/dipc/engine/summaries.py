@@ -27,6 +27,7 @@ __all__ = [
     "acc_write",
     "u_update",
     "write_summary",
+    "summary_of_run",
 ]
 
 #: Columns of a summary row: status code, k_last, t_end, final state, then :func:`metric_names`.
@@ -134,3 +135,26 @@ def write_summary(code, K, x, A0, A1, A2, u_peak, u_eff, u_tv, dt, summ):
         summ[o] = u_peak
         summ[o + 1] = u_eff
         summ[o + 2] = u_tv / (K * dt)
+
+
+@jit()
+def summary_of_run(xs, us, code, K, dt, bands, summ):
+    """The summary row of a recorded run (every sample: ``xs`` rows ``0 .. K``, ``us`` the applied
+    force of the periods ``0 .. K-1``), folded in the order :func:`dipc.engine.single.run_one` folds
+    it, so a run of the numpy loop gets the compiled run's summary (the runs of a batch whose law numba
+    cannot compile, :mod:`dipc.batch_numpy`)."""
+    A0 = acc_init(xs[0, 0])
+    A1 = acc_init(xs[0, 2])
+    A2 = acc_init(xs[0, 4])
+    for k in range(K + 1):
+        A0 = acc_update(A0, xs[k, 0], k, bands[0])
+        A1 = acc_update(A1, xs[k, 2], k, bands[1])
+        A2 = acc_update(A2, xs[k, 4], k, bands[2])
+    u_peak = 0.0
+    u_eff = 0.0
+    u_tv = 0.0
+    u_prev = 0.0
+    for k in range(K):
+        u_peak, u_eff, u_tv, u_prev = u_update(k, us[k], u_peak, u_eff, u_tv, u_prev, dt)
+    x = (xs[K, 0], xs[K, 1], xs[K, 2], xs[K, 3], xs[K, 4], xs[K, 5])
+    write_summary(code, K, x, A0, A1, A2, u_peak, u_eff, u_tv, dt, summ)

@@ -1,7 +1,11 @@
-"""Every control law as a scalar kernel on a packed parameter vector ``cp``.
+"""dipc's own control laws as scalar kernels, in the form of every law: ``law(t, y, p) -> u`` [N].
 
-The layout of each law's vector is given by its ``*_`` index names (built by the controller
-classes' ``packed()`` method); :func:`control_law` dispatches on the controller kind ``KIND_*``.
+``t`` [s] is the time, ``y`` what the controller sees (6 floats, the paper's state order) and ``p``
+the law's parameter vector, whose layout is given by each law's ``*_`` index names and built by
+its controller class's ``packed()`` method (:class:`dipc.Law`, ``docs/custom-controllers.md``).
+Each law also has the engine's fast form ``law_t(t, y, p, s1, c1, s2, c2)``, which takes the sines
+and cosines of ``y``'s two angles (computed once per step and shared with the RK4 step); the two
+forms give the same number.
 """
 
 from __future__ import annotations
@@ -14,11 +18,17 @@ from ..params import P_RIGID
 from .friction import friction_forces
 from .physics import eliminate, numerators, solve
 
-# Controller kinds understood by control_law (also used by dipc.engine).
-KIND_NONE = 0
-KIND_LQR = 1
-KIND_DBSMC = 2
-KIND_SMC = 3
+
+@register_jitable
+def no_control(t, y, p):
+    """``u = 0`` (open loop)."""
+    return 0.0
+
+
+@register_jitable
+def no_control_t(t, y, p, s1, c1, s2, c2):
+    """:func:`no_control` in the engine's form."""
+    return 0.0
 
 
 @register_jitable
@@ -136,13 +146,13 @@ def dbsmc_signals(x, cp):
 
 
 @register_jitable
-def dbsmc_law(x, cp):
+def dbsmc_law(t, x, cp):
     """The DB-SMC control force of eq. (25) [N]; see :func:`dbsmc_law_t`."""
-    return dbsmc_law_t(x, cp, math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4]))
+    return dbsmc_law_t(t, x, cp, math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4]))
 
 
 @register_jitable
-def dbsmc_law_t(x, cp, s1, c1, s2, c2):
+def dbsmc_law_t(t, x, cp, s1, c1, s2, c2):
     """The DB-SMC control force of eq. (25) [N].
 
     ``cp`` layout: ``yd0, yd1, yd2, c0, c1, c2, c3, C, Delta, Dz1, Dz2, zu1, zu2, g2_min``, the
@@ -181,12 +191,18 @@ LQR_LEN = 12
 
 
 @register_jitable
-def lqr_law(x, cp):
+def lqr_law(t, x, cp):
     """``u = -K (x - x_ref)``; ``cp = (K_1..K_6, xref_1..xref_6)``."""
     u = 0.0
     for i in range(6):
         u -= cp[LQR_K + i] * (x[i] - cp[LQR_XREF + i])
     return u
+
+
+@register_jitable
+def lqr_law_t(t, x, cp, s1, c1, s2, c2):
+    """:func:`lqr_law` in the engine's form (it needs no sine or cosine)."""
+    return lqr_law(t, x, cp)
 
 
 # classical SMC packed layout: S (6), x_ref (6), lam, eta, phi, den_min, model (10), model friction (7)
@@ -196,13 +212,13 @@ SMC_LEN = SMC_FRIC + FRIC_LEN
 
 
 @register_jitable
-def smc_law(x, cp):
+def smc_law(t, x, cp):
     """Classical SMC (see :func:`smc_law_t`)."""
-    return smc_law_t(x, cp, math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4]))
+    return smc_law_t(t, x, cp, math.sin(x[2]), math.cos(x[2]), math.sin(x[4]), math.cos(x[4]))
 
 
 @register_jitable
-def smc_law_t(x, cp, s1, c1, s2, c2):
+def smc_law_t(t, x, cp, s1, c1, s2, c2):
     """Classical SMC on one linear surface ``s = S (x - x_ref)``.
 
     ``s_dot = S F(x) + (S G(x)) u``; the law makes ``s_dot = -lam s - eta sat(s / phi)``:
@@ -221,33 +237,3 @@ def smc_law_t(x, cp, s1, c1, s2, c2):
     sg = cp[S + 1] * g0 + cp[S + 3] * g1 + cp[S + 5] * g2
     inv = guarded_inverse(sg, cp[SMC_DENMIN])
     return -inv * (sf + cp[SMC_LAM] * s + cp[SMC_ETA] * switching(s, cp[SMC_PHI]))
-
-
-#: The longest packed vector of any law (the batch engine's lanes hold this many entries per run).
-CP_MAX = max(DB_LEN, LQR_LEN, SMC_LEN)
-#: Entries each law reads from its packed vector, by controller kind (no control reads none).
-PACKED_LEN = {KIND_NONE: 0, KIND_LQR: LQR_LEN, KIND_DBSMC: DB_LEN, KIND_SMC: SMC_LEN}
-
-
-@register_jitable
-def control_law(kind, cp, x):
-    """Dispatch on the controller kind (``KIND_*``)."""
-    if kind == KIND_LQR:
-        return lqr_law(x, cp)
-    if kind == KIND_DBSMC:
-        return dbsmc_law(x, cp)
-    if kind == KIND_SMC:
-        return smc_law(x, cp)
-    return 0.0
-
-
-@register_jitable
-def control_law_t(kind, cp, x, s1, c1, s2, c2):
-    """:func:`control_law` with ``sin``/``cos`` of the two angles given (shared with the RK4 step)."""
-    if kind == KIND_LQR:
-        return lqr_law(x, cp)
-    if kind == KIND_DBSMC:
-        return dbsmc_law_t(x, cp, s1, c1, s2, c2)
-    if kind == KIND_SMC:
-        return smc_law_t(x, cp, s1, c1, s2, c2)
-    return 0.0

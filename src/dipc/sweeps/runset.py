@@ -14,7 +14,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numpy.typing import NDArray
 
-from ..batch import KernelDisturbance, simulate_batch, stack_controllers
+from ..batch import KernelDisturbance, PackedControllers, simulate_batch, stack_controllers
 from ..tables import STATE_NAMES, metric_names
 
 __all__ = ["RunSet", "run_chunk", "RESULT_COLUMNS", "DIST_NAMES", "pulse_series", "PULSE_BATCH"]
@@ -96,7 +96,7 @@ def _kernel_disturbances(rows) -> list[KernelDisturbance]:
     return [KernelDisturbance(**dict(zip(DIST_NAMES, row.tolist()))) for row in rows]
 
 
-def _batch(rs: RunSet, kinds, packed, idx: NDArray[np.int64], explicit: bool) -> NDArray[np.float64]:
+def _batch(rs: RunSet, laws, kinds, packed, idx: NDArray[np.int64], explicit: bool) -> NDArray[np.float64]:
     """Runs ``idx`` in one engine call; ``explicit``: their pulse trains (plus any in-kernel terms,
     as the samples the kernel would generate) as explicit force samples."""
     kw = {}
@@ -122,7 +122,7 @@ def _batch(rs: RunSet, kinds, packed, idx: NDArray[np.int64], explicit: bool) ->
         if seeds is not None:
             kw["seeds"] = seeds
     res = simulate_batch(
-        (kinds[rs.ctrl[idx]], packed[rs.ctrl[idx]]),
+        PackedControllers(laws, packed[rs.ctrl[idx]], kinds[rs.ctrl[idx]]),
         rs.x0[idx],
         params=params,
         t_final=rs.t_final,
@@ -145,14 +145,14 @@ def run_chunk(rs: RunSet, lo: int, hi: int) -> NDArray[np.float64]:
     run's numbers do not depend on the grouping."""
     if not 0 <= lo < hi <= len(rs):
         raise ValueError(f"chunk [{lo}, {hi}) outside the run set of {len(rs)} runs")
-    kinds, packed = stack_controllers(rs.controllers)
+    laws, packed, kinds = stack_controllers(rs.controllers)
     idx = np.arange(lo, hi)
     pulsed = np.zeros(idx.size, bool) if rs.pulses is None else np.any(rs.pulses[lo:hi, :, 2] != 0.0, axis=1)
     out = np.empty((idx.size, len(RESULT_COLUMNS)))
     if np.any(~pulsed):
-        out[~pulsed] = _batch(rs, kinds, packed, idx[~pulsed], False)
+        out[~pulsed] = _batch(rs, laws, kinds, packed, idx[~pulsed], False)
     where = np.nonzero(pulsed)[0]
     for a in range(0, where.size, PULSE_BATCH):
         w = where[a : a + PULSE_BATCH]
-        out[w] = _batch(rs, kinds, packed, idx[w], True)
+        out[w] = _batch(rs, laws, kinds, packed, idx[w], True)
     return out

@@ -86,7 +86,7 @@ def best_toml(controller: ControllerBase, plant: DIPCParams, header: list[str]) 
     """``[controller]`` (name and every parameter of the law), plus ``[plant]`` / ``[model]`` where
     they differ from Table 1 / the plant: the file ``--config`` reads."""
     lines = [f"# {h}" for h in header]
-    lines += ["[controller]", f"name = {json.dumps(controller.name)}"]
+    lines += ["[controller]", f"name = {json.dumps(getattr(controller, 'origin', controller.name))}"]
     for spec in controller.specs:
         lines.append(f"{spec.name} = {_toml_value(getattr(controller, spec.name))}")
     for table, p, ref in (("plant", plant, DIPCParams()), ("model", controller.model, plant)):

@@ -20,6 +20,9 @@ controller    tuned parameters (bounds; ``log``: searched on a log scale)       
 ``smc``       p1 .. p5 (sliding poles ``-p_i``) [0.2, 20] log, lam [0.01, 50] log,   den_min, yd0
               eta [0.01, 50] log, phi [0.01, 5] log
 ============  ===================================================================  =========
+
+A user's law (:class:`dipc.Law`) is tunable where its declared parameters have ``bounds``: each
+such scalar, and each entry ``NAME_i`` of such a vector, is searched on the parameter's ``scale``.
 """
 
 from __future__ import annotations
@@ -31,7 +34,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..analysis.linear import closed_loop
-from ..controllers import LQR, SMC, ControllerBase
+from ..controllers import LQR, SMC, ControllerBase, LawController
 from ..tables import STATE_NAMES
 
 __all__ = ["Param", "SearchSpace", "SPACES", "TUNABLE", "make_space", "parse_bound"]
@@ -94,8 +97,46 @@ TUNABLE: tuple[str, ...] = tuple(SPACES)
 _LAW_LIMITS: dict[str, tuple[float, float]] = {"zu1": (0.0, 1.0), "zu2": (0.0, 1.0)}
 
 
+def _law_params(ctrl: LawController) -> tuple[Param, ...]:
+    """The tuned parameters of a user's law: its declared parameters with bounds (a vector's entries
+    ``NAME_i``)."""
+    out = []
+    for p in ctrl.law.params:
+        if p.bounds is None:
+            continue
+        names = [p.name] if not p.vector else [f"{p.name}_{i}" for i in range(p.vector)]
+        out += [Param(n, p.bounds[0], p.bounds[1], log=p.scale == "log", unit=p.unit) for n in names]
+    return tuple(out)
+
+
+def _law_values(ctrl: LawController) -> dict[str, float]:
+    out = {}
+    for p in ctrl.law.params:
+        v = ctrl.values[p.name]
+        if p.vector:
+            out.update({f"{p.name}_{i}": float(x) for i, x in enumerate(v)})
+        else:
+            out[p.name] = float(v)
+    return out
+
+
+def _law_build(ctrl: LawController, values: Mapping[str, float]) -> LawController:
+    changes = {}
+    for p in ctrl.law.params:
+        if p.vector:
+            keys = [f"{p.name}_{i}" for i in range(p.vector)]
+            if any(k in values for k in keys):
+                old = ctrl.values[p.name]
+                changes[p.name] = tuple(float(values.get(k, old[i])) for i, k in enumerate(keys))
+        elif p.name in values:
+            changes[p.name] = float(values[p.name])
+    return ctrl.replace(**changes)
+
+
 def _values_of(controller: ControllerBase) -> dict[str, float]:
     """The tuned parameters' values of a controller (the start of a search)."""
+    if isinstance(controller, LawController):
+        return _law_values(controller)
     if isinstance(controller, LQR):
         return {**{f"Q_{s}": float(q) for s, q in zip(STATE_NAMES, controller.Q)}, "R": float(controller.R)}
     if isinstance(controller, SMC):
@@ -138,6 +179,8 @@ class SearchSpace:
     def build(self, values: Mapping[str, float]) -> ControllerBase:
         """The controller with these parameter values (the base's other settings and model)."""
         v = dict(values)
+        if isinstance(self.base, LawController):
+            return _law_build(self.base, v)
         if isinstance(self.base, LQR):
             return replace(self.base, Q=tuple(v[f"Q_{s}"] for s in STATE_NAMES), R=v["R"])
         if isinstance(self.base, SMC):
@@ -183,13 +226,23 @@ def make_space(base: ControllerBase, bounds: Mapping[str, tuple[float, float]] |
     Raises ``ValueError`` (naming ``--bound``) for an untunable controller, an unknown parameter,
     bounds outside the law's limits, or a start (``base``'s values) outside the bounds.
     """
-    if base.name not in SPACES:
-        raise ValueError(f"--controller: cannot tune {base.name!r}; choose from {', '.join(TUNABLE)}")
-    params = {p.name: p for p in SPACES[base.name]}
+    user = isinstance(base, LawController)
+    if user:
+        params = {p.name: p for p in _law_params(base)}
+        if not params:
+            raise ValueError(
+                f"controller: cannot tune {base.name!r}: none of its declared parameters has bounds (dipc.Param(bounds=...))"
+            )
+    elif base.name not in SPACES:
+        raise ValueError(
+            f"controller: cannot tune {base.name!r}; choose from {', '.join(TUNABLE)} or a law with bounds"
+        )
+    else:
+        params = {p.name: p for p in SPACES[base.name]}
     for name, (lo, hi) in (bounds or {}).items():
         if name not in params:
             raise ValueError(f"--bound: unknown parameter {name!r} for {base.name}; valid: {', '.join(params)}")
-        lim = _LAW_LIMITS.get(name, (0.0, math.inf))
+        lim = (-math.inf, math.inf) if user and not params[name].log else _LAW_LIMITS.get(name, (0.0, math.inf))
         if not lim[0] < lo < hi < lim[1]:
             raise ValueError(f"--bound: {name} needs {lim[0]:g} < LOW < HIGH < {lim[1]:g}, got [{lo:g}, {hi:g}]")
         params[name] = replace(params[name], low=float(lo), high=float(hi))
