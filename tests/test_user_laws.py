@@ -233,3 +233,22 @@ def test_tune_a_user_law_with_declared_bounds(tmp_path):
     assert r.returncode == 0, r.stderr
     best = (out / "best.toml").read_text()
     assert f'name = "{law}"' in best and "kp_phi" in best
+
+
+@pytest.mark.parametrize("delay", [0.0, 0.003])
+def test_a_time_varying_law_sees_the_same_time_on_both_paths(delay):
+    """With a delay the compiled loop holds commands, the numpy loop measurements: the law must see
+    the time of the sample it commands on both (t = k dt)."""
+    lqr = make_controller(USER_LQR)
+
+    @dipc.law(params=[dipc.Param("K", "", "", vector=6, default=tuple(lqr.values["K"]))])
+    def tracking(t, y, p):
+        u = 3.0 * (t - 0.05)
+        for i in range(6):
+            u -= p[i] * y[i]
+        return u
+
+    real = dipc.Realism(delay=delay, noise_std=1e-4)
+    a = dipc.simulate(tracking, X0, t_final=0.3, realism=real, seed=1, backend="numpy")
+    b = dipc.simulate(tracking, X0, t_final=0.3, realism=real, seed=1, backend="compiled")
+    assert a.u.tobytes() == b.u.tobytes() and a.x.tobytes() == b.x.tobytes()

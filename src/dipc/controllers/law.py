@@ -34,6 +34,7 @@ import inspect
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -158,7 +159,7 @@ def _source_digest(*fns) -> str:
         py = python_function(fn)
         h.update(f"{getattr(py, '__module__', '')}:{getattr(py, '__qualname__', repr(py))}".encode())
         try:
-            h.update(open(inspect.getsourcefile(py), "rb").read())
+            h.update(Path(inspect.getsourcefile(py)).read_bytes())
         except (OSError, TypeError):
             h.update(py.__code__.co_code)
     return h.hexdigest()[:16]

@@ -65,7 +65,7 @@ def lane_reader(plen: int):
     items = "".join(f"WS[o + {i}, j], " for i in range(int(plen)))
     ns: dict = {}
     exec(f"def LANE_PARAMS(WS, o, j):\n    return ({items})\n", ns)  # noqa: S102 (generated from an int)
-    return register_jitable(ns["LANE_PARAMS"])
+    return numba.njit(inline="always")(ns["LANE_PARAMS"])  # inlined in numba's IR, as the lanes' own readers
 
 
 def _first_line(exc: BaseException) -> str:
