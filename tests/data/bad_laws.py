@@ -30,8 +30,9 @@ def uses_a_dict(t, y, p):
     return p[0] * y[2] + len(d)
 
 
+_LQR = dipc.LQR()
+
+
 def python_pd(t, y):
-    """A plain Python callable (t, y) -> u."""
-    return float(20.0 * y[0] + 30.0 * y[1] - 600.0 * y[2] - 30.0 * y[3] + 500.0 * y[4] + 60.0 * y[5]) * 0.0 + float(
-        dipc.LQR()(t, y)
-    )
+    """A plain Python callable (t, y) -> u: dipc's default LQR, called from Python."""
+    return float(_LQR(t, y))

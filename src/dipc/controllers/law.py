@@ -334,7 +334,7 @@ class LawController:
     def replace(self, **changes) -> LawController:
         model = changes.pop("model", self.model)
         out = LawController(self.law, {**self.values, **changes}, model)
-        out.origin = self.origin
+        out.origin, out.name = self.origin, self.name
         return out
 
     def gain_at_upright(self, h: float = 1e-6) -> np.ndarray:
@@ -348,7 +348,7 @@ class LawController:
 
     def from_settings(self, settings: dict[str, str], model: DIPCParams | None = None) -> LawController:
         out = LawController(self.law, settings, model)
-        out.origin = self.origin
+        out.origin, out.name = self.origin, self.name
         return out
 
     def describe(self) -> list[tuple[str, str, str, str]]:

@@ -190,7 +190,7 @@ def _checked_callable(fn, name: str, shown: str) -> PythonController:
         raise ValueError(f"{shown}: calling it at the upright failed: {type(exc).__name__}: {_line(exc)}") from None
     if not math.isfinite(_number(u, shown)):
         pass  # a non-finite force ends a run as diverged, with its reason; the name is valid
-    return PythonController(fn, name.rpartition(":")[2] or name)
+    return PythonController(fn, short_name(name))
 
 
 def make_controller(name: str, settings: dict[str, str] | None = None, model: DIPCParams | None = None):
@@ -202,12 +202,22 @@ def make_controller(name: str, settings: dict[str, str] | None = None, model: DI
     if isinstance(target, Law):
         ctrl = LawController(target, settings, model)
         ctrl.origin = name
+        ctrl.name = short_name(name)
         return ctrl
     if settings:
         raise ValueError(
             f"unknown parameter {next(iter(settings))!r} for controller {name!r}; valid: (none: a plain callable)"
         )
     return target
+
+
+def short_name(name: str) -> str:
+    """The name a controller made from ``name`` shows in records and legends: ``file.py:attr`` for a
+    file (without its directory), ``name`` otherwise."""
+    where, sep, attr = name.rpartition(":")
+    if sep and (where.endswith(".py") or "/" in where or "\\" in where):
+        return f"{Path(where).name}:{attr}"
+    return name
 
 
 def describe_controller(name: str) -> tuple[str, list[tuple[str, str, str, str]]]:
