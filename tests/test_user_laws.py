@@ -252,3 +252,43 @@ def test_a_time_varying_law_sees_the_same_time_on_both_paths(delay):
     a = dipc.simulate(tracking, X0, t_final=0.3, realism=real, seed=1, backend="numpy")
     b = dipc.simulate(tracking, X0, t_final=0.3, realism=real, seed=1, backend="compiled")
     assert a.u.tobytes() == b.u.tobytes() and a.x.tobytes() == b.x.tobytes()
+
+
+def test_a_law_numba_cannot_compile_runs_in_the_batch_with_one_note():
+    ctrl = make_controller(f"{BAD}:uses_a_dict")
+    x0s = np.tile(X0, (5, 1))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        res = simulate_batch(ctrl, x0s, t_final=0.2)
+        simulate_batch([ctrl, dipc.LQR()], x0s[:2], t_final=0.2)
+    notes = [w for w in caught if issubclass(w.category, Note)]
+    assert len(notes) == 2 and all("numpy loop" in str(w.message) for w in notes)  # one per call
+    one = dipc.simulate(ctrl, X0, t_final=0.2, backend="numpy")
+    assert res.x_final[0].tobytes() == one.x[-1].tobytes()
+
+
+def test_tune_a_law_numba_cannot_compile(tmp_path):
+    """dipc tune of a law with declared bounds that runs on the numpy path (small sizes)."""
+    out = tmp_path / "t"
+    fast = ["--scenarios", "3", "--t-final", "0.2", "--budget", "4", "--seed", "0", "--no-progress"]
+    r = _dipc("tune", "--controller", f"{BAD}:uses_a_dict", "--out", str(out), *fast)
+    assert r.returncode == 0, r.stderr
+    assert "uses_a_dict" in (out / "best.toml").read_text()
+
+
+def test_a_law_from_a_file_pickles_as_its_path(tmp_path):
+    """A sweep's worker (another process, another working directory) rebuilds a law made from a
+    file by its absolute path."""
+    import pickle
+
+    c = make_controller(USER_LQR, {"x_ref": "0.1,0,0,0,0,0"})
+    d = make_controller(f"{BAD}:python_pd")
+    blob = tmp_path / "c.pkl"
+    blob.write_bytes(pickle.dumps((c, d)))
+    code = (
+        "import pickle, sys; c, d = pickle.loads(open(sys.argv[1], 'rb').read()); "
+        "print(c.name, repr(float(c.packed()[6])), repr(float(d(0.0, [0.1, 0, 0, 0, 0, 0]))))"
+    )
+    r = subprocess.run([sys.executable, "-c", code, str(blob)], capture_output=True, text=True, cwd="/", timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["user_lqr.py:lqr", "0.1", repr(float(d(0.0, [0.1, 0, 0, 0, 0, 0])))]

@@ -32,6 +32,7 @@ Example
 from __future__ import annotations
 
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -41,7 +42,7 @@ from .batch_inputs import KernelDisturbance, PackedControllers, derive_seeds, st
 from .batch_numpy import numpy_runs
 from .batch_result import BatchResult, collect
 from .batch_runs import BatchRuns, check_bands, gather_runs
-from .runargs import check_count, check_horizon, check_storage
+from .runargs import Note, check_count, check_horizon, check_storage
 from .tables import STATE_NAMES, STATUS_NAMES
 
 __all__ = [
@@ -187,6 +188,21 @@ def _run_chunks(runs: BatchRuns, n, dt, substeps, decimate, summ, xs, us, chunk,
         return a if a.shape[0] == 1 else a[lo:hi]
 
     r = runs
+    noted: set = set()
+
+    def fallback(law, *args):
+        """A law numba cannot compile: the numpy loop, with one note per law (none for a Python callable)."""
+        if law.jit and law.key not in noted:
+            noted.add(law.key)
+            why = engine.for_law_failure(law)
+            warnings.warn(
+                f"law {law.name!r} does not compile with numba ({why}); its runs go through the numpy loop, "
+                "hundreds of times slower per step (dipc bench: the rows numpy and compiled)",
+                Note,
+                stacklevel=4,
+            )
+        return numpy_runs(law, *args)
+
     try:
         for lo in range(0, r.N, chunk):
             hi = min(r.N, lo + chunk)
@@ -213,7 +229,7 @@ def _run_chunks(runs: BatchRuns, n, dt, substeps, decimate, summ, xs, us, chunk,
                 lanes=int(lanes),
                 Fs=None if r.Fs is None else sl(r.Fs, lo, hi),
                 rps=None if r.rps is None else sl(r.rps, lo, hi),
-                fallback=numpy_runs,
+                fallback=fallback,
             )
             if bar is not None:
                 bar.update(hi - lo)

@@ -5,7 +5,8 @@ A Python callable ``(t, y) -> u`` (a policy of a learning library, an MPC, a tab
 reference loop of :func:`dipc.simulate`, on the batch's own per-run inputs; each run's summary row
 is folded from its trajectory by :func:`dipc.engine.summaries.summary_of_run`, the accumulators of
 the compiled engine, so a run's numbers are those of the same run through :func:`dipc.simulate`
-with ``backend="numpy"``.  Runs spread over processes (``fork``) when there are enough of them.
+with ``backend="numpy"``.  Runs spread over processes (``fork``) when there are enough of them (not inside a daemonic process, such
+as a worker of a sweep's Dask cluster, which spreads the runs itself).
 """
 
 from __future__ import annotations
@@ -102,7 +103,8 @@ def numpy_runs(law, count, per_run, n, dt, substeps, bands, dec, xs, us, summ, F
         for i in range(count)
     ]  # fmt: skip
     procs = min(os.cpu_count() or 1, count // MIN_RUNS_PER_PROCESS)
-    if procs > 1 and "fork" in multiprocessing.get_all_start_methods():
+    # a daemonic process (a worker of a sweep's Dask cluster, which spreads the runs itself) has no children
+    if procs > 1 and "fork" in multiprocessing.get_all_start_methods() and not multiprocessing.current_process().daemon:
         # the forked workers inherit the jobs (a law or callable need not pickle): only indices travel
         _JOBS[:] = jobs
         try:

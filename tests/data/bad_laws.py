@@ -23,7 +23,7 @@ def nan_law(t, y, p):
     return -10.0 * y[2]
 
 
-@dipc.law(params=[dipc.Param("k", "N/rad", "gain", default=-50.0)])
+@dipc.law(params=[dipc.Param("k", "N/rad", "gain on phi1", default=-50.0, bounds=(-100.0, -10.0))])
 def uses_a_dict(t, y, p):
     """numba cannot compile a dict of strings to objects."""
     d = {"k": object()}

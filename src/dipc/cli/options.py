@@ -252,6 +252,8 @@ def controller_from(name: str, settings: dict[str, str], origin: dict[str, str],
             raise CLIError(f"{origin[key]}: {msg}") from None
         if "unknown parameter" in msg:
             raise CLIError(f"--set: {msg}") from None
+        if isinstance(exc, (RuntimeWarning, ArithmeticError)):
+            msg = f"a numerical failure in its design ({msg})"
         raise CLIError(f"{model_who or '--controller'}: {name} cannot be designed on this model: {msg}") from None
 
 
@@ -259,13 +261,13 @@ def _model_who(src: _Source) -> str | None:
     """The option that changed the design model, if any (blamed when a design fails)."""
     a = src.args
     if a.model_param:
-        return "--model-param"
+        return "--model-param " + ", ".join(parse_assignments(a.model_param, "--model-param"))
     if src.table("model"):
-        return f"{src.file}: [model]"
+        return f"{src.file}: [model] " + ", ".join(src.table("model"))
     if a.param:
-        return "--param"
+        return "--param " + ", ".join(parse_assignments(a.param, "--param"))
     if src.table("plant"):
-        return f"{src.file}: [plant]"
+        return f"{src.file}: [plant] " + ", ".join(src.table("plant"))
     return None
 
 

@@ -358,6 +358,15 @@ class LawController:
         vals = ", ".join(f"{k}={v!r}" for k, v in self.values.items())
         return f"LawController({self.law.name}, {vals})"
 
+    def __reduce__(self):
+        """Made from a name (``file.py:attr``, ``module:attr``, an entry point): rebuilt from that name
+        in the process that unpickles it (a worker of a sweep), so a law from a file travels as its
+        path; otherwise pickled as the law object itself."""
+        spec = self.__dict__.get("spec")
+        if spec is None:
+            return (_rebuild, (self.law, self.values, self.model, self.origin, self.name))
+        return (_rebuild_from_spec, (spec, self.values, self.model, self.origin, self.name))
+
     def __eq__(self, other) -> bool:
         return (
             isinstance(other, LawController)
@@ -367,6 +376,20 @@ class LawController:
         )
 
     __hash__ = None  # type: ignore[assignment]
+
+
+def _rebuild(law, values, model, origin, name):
+    out = LawController(law, values, model)
+    out.origin, out.name = origin, name
+    return out
+
+
+def _rebuild_from_spec(spec, values, model, origin, name):
+    from .registry import resolve
+
+    out = _rebuild(resolve(spec), values, model, origin, name)
+    out.spec = spec
+    return out
 
 
 def describe_params(params) -> list[tuple[str, str, str, str]]:

@@ -63,6 +63,12 @@ class PythonController:
     def __call__(self, t, y) -> float:
         return self.fn(t, y)
 
+    def __reduce__(self):
+        spec = self.__dict__.get("spec")
+        if spec is None:
+            return (PythonController, (self.fn, self.name))
+        return (_python_from_spec, (spec, self.name))
+
     def packed(self) -> np.ndarray:
         """No parameters: an empty vector."""
         return np.zeros(0)
@@ -190,7 +196,15 @@ def _checked_callable(fn, name: str, shown: str) -> PythonController:
         raise ValueError(f"{shown}: calling it at the upright failed: {type(exc).__name__}: {_line(exc)}") from None
     if not math.isfinite(_number(u, shown)):
         pass  # a non-finite force ends a run as diverged, with its reason; the name is valid
-    return PythonController(fn, short_name(name))
+    ctrl = PythonController(fn, short_name(name))
+    ctrl.spec = absolute_spec(name)
+    return ctrl
+
+
+def _python_from_spec(spec: str, name: str) -> PythonController:
+    out = resolve(spec)
+    out.name = name
+    return out
 
 
 def make_controller(name: str, settings: dict[str, str] | None = None, model: DIPCParams | None = None):
@@ -203,12 +217,22 @@ def make_controller(name: str, settings: dict[str, str] | None = None, model: DI
         ctrl = LawController(target, settings, model)
         ctrl.origin = name
         ctrl.name = short_name(name)
+        ctrl.spec = absolute_spec(name)
         return ctrl
     if settings:
         raise ValueError(
             f"unknown parameter {next(iter(settings))!r} for controller {name!r}; valid: (none: a plain callable)"
         )
     return target
+
+
+def absolute_spec(name: str) -> str:
+    """``name`` with a file's path made absolute (what another process, with another working
+    directory, resolves to the same law)."""
+    where, sep, attr = name.rpartition(":")
+    if sep and (where.endswith(".py") or "/" in where or "\\" in where):
+        return f"{Path(where).resolve()}:{attr}"
+    return name
 
 
 def short_name(name: str) -> str:

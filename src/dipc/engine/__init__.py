@@ -51,7 +51,7 @@ from .driver import batch_runs
 from .lanes import LANES, batch_lanes, lanes_queue
 from .noise import DIST_FIELDS, DIST_LEN, disturbance, disturbance_series, normal, splitmix64
 from .single import failure_code, rk4, rk4_step, run_one
-from .specialise import LANE_PARAMS_MAX, LawCompileError, LawEngine, for_law
+from .specialise import LANE_PARAMS_MAX, LawCompileError, LawEngine, for_law, for_law_failure
 from .summaries import (
     FORCE_METRICS,
     METRIC0,
@@ -86,6 +86,7 @@ __all__ = [
     "LawCompileError",
     "LawEngine",
     "for_law",
+    "for_law_failure",
     "batch_runs",
     "run_batch",
     "LANES",

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import importlib
 import sys
+import threading
 import types
 from typing import NamedTuple
 
@@ -22,7 +23,15 @@ from numba.extending import register_jitable
 
 from . import cache
 
-__all__ = ["LAW_MODULES", "LANE_PARAMS_MAX", "LawEngine", "LawCompileError", "for_law", "lane_reader"]
+__all__ = [
+    "LAW_MODULES",
+    "LANE_PARAMS_MAX",
+    "LawEngine",
+    "LawCompileError",
+    "for_law",
+    "for_law_failure",
+    "lane_reader",
+]
 
 #: The modules compiled once per law.
 LAW_MODULES = ("single", "lanes", "driver", "cost")
@@ -56,6 +65,10 @@ class LawEngine(NamedTuple):
 
 
 _ENGINES: dict = {}
+#: Held while a law's modules are loaded (threads of a sweep may ask for the same law at once).
+_LOCK = threading.RLock()
+#: The laws numba could not compile in this process, and why (not probed again).
+_FAILED: dict = {}
 
 
 def lane_reader(plen: int):
@@ -128,24 +141,43 @@ def _law_globals(law, plen: int):
     return fn, fn_t or _adapter(fn), lanes_ok
 
 
+def for_law_failure(law) -> str | None:
+    """numba's first message line for ``law`` if it failed to compile in this process (any length)."""
+    return next((why for key, why in _FAILED.items() if key.startswith(f"{law.key}-p")), None)
+
+
 def for_law(law, plen: int) -> LawEngine:
     """The engine's compiled modules for ``law`` (a :class:`dipc.Law`) with ``plen`` parameters.
 
     Raises :class:`LawCompileError` when numba cannot compile the law (a user's; dipc's own always
     compile)."""
+    eng = _ENGINES.get(f"{law.key}-p{int(plen)}")
+    if eng is not None:
+        return eng
+    with _LOCK:
+        return _for_law(law, plen)
+
+
+def _for_law(law, plen: int) -> LawEngine:
     if not law.jit:
         raise LawCompileError(law.name, "a Python callable, not meant for numba (the numpy path)")
     key = f"{law.key}-p{int(plen)}"
     eng = _ENGINES.get(key)
     if eng is not None:
         return eng
+    if key in _FAILED:
+        raise LawCompileError(law.name, _FAILED[key])
     if getattr(law.fn, "__module__", "") in BUILTIN_LAW_MODULES and law.name == "none" and plen == 0:
         from . import cost, driver, lanes, single  # the canonical modules hold no control
 
         eng = LawEngine(single, lanes, driver, cost, True)
         _ENGINES[key] = eng
         return eng
-    LAW, LAW_T, lanes_ok = _law_globals(law, int(plen))
+    try:
+        LAW, LAW_T, lanes_ok = _law_globals(law, int(plen))
+    except LawCompileError as exc:
+        _FAILED[key] = exc.first_line
+        raise
     pkg_name = "dipc._engine_" + "".join(c if c.isalnum() else "_" for c in key)
     pkg = types.ModuleType(pkg_name)
     pkg.__path__ = [str(cache.PACKAGE_DIR / "engine")]
