@@ -189,7 +189,7 @@ def _controller_settings(name: str, src: _Source) -> tuple[dict[str, str], dict[
                 f"{src.where('controller', key)}: not a parameter of controller {name!r}; "
                 f"valid: {', '.join(sorted(valid)) or '(none)'}"
             )
-        settings[key] = ",".join(repr(x) for x in v) if isinstance(v, tuple) else repr(v)
+        settings[key] = v if isinstance(v, str) else ",".join(repr(x) for x in v) if isinstance(v, tuple) else repr(v)
         origin[key] = src.where("controller", key)
     for key, text in parse_assignments(src.args.set, "--set").items():
         settings[key] = text

@@ -45,7 +45,8 @@ def _controller_fields(raw: Mapping[str, Any]) -> tuple[Field, ...]:
         specs = list(target.params) if isinstance(target, Law) else list(getattr(target, "specs", ()))
     params: dict[str, Field] = {}
     for s in specs:
-        params.setdefault(s.name, Field(s.name, "vector" if s.vector else "float", s.unit, length=s.vector))
+        kind = "str" if getattr(s, "kind", "number") == "text" else "vector" if s.vector else "float"
+        params.setdefault(s.name, Field(s.name, kind, s.unit, length=s.vector))
     return (name_field, *params.values())
 
 

@@ -11,6 +11,7 @@ from .base import Controller, ControllerBase, NoControl, ParamSpec
 from .dbsmc import DBSMC
 from .law import Law, LawController, Param, law
 from .lqr import LQR, LQRDesign, lqr_design
+from .mlp import MLP
 from .registry import CONTROLLERS, PythonController, describe_controller, entry_point_names, make_controller, resolve
 from .smc import SMC, ackermann_surface
 
@@ -26,6 +27,7 @@ __all__ = [
     "law",
     "DBSMC",
     "LQR",
+    "MLP",
     "LQRDesign",
     "lqr_design",
     "SMC",

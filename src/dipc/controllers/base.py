@@ -86,7 +86,7 @@ class ControllerBase:
         out: dict[str, Any] = {}
         for spec in self.specs:
             value = getattr(self, spec.name)
-            out[spec.name] = list(value) if spec.vector else float(value)
+            out[spec.name] = value if spec.kind == "text" else list(value) if spec.vector else float(value)
         out["model"] = self.model.to_dict()
         out.update(self._derived())
         return out

@@ -81,6 +81,9 @@ class Param:
         The search range of ``dipc tune``.
     scale : {"linear", "log"}
         How ``dipc tune`` searches the range.
+    kind : {"number", "text"}
+        ``"text"`` for a parameter that is a string (a file name, a choice), not part of ``p``
+        (a controller class reads it in its design step).
     """
 
     name: str
@@ -90,8 +93,11 @@ class Param:
     default: Any = None
     bounds: tuple[float, float] | None = None
     scale: str = "linear"
+    kind: str = "number"
 
     def __post_init__(self) -> None:
+        if self.kind not in ("number", "text"):
+            raise ValueError(f"Param {self.name}: kind must be 'number' or 'text', got {self.kind!r}")
         if not str(self.name).isidentifier():
             raise ValueError(f"Param: name must be an identifier, got {self.name!r}")
         if self.scale not in SCALES:

@@ -31,6 +31,7 @@ from .base import ControllerBase, NoControl
 from .dbsmc import DBSMC
 from .law import Law, LawController, describe_params, python_law
 from .lqr import LQR
+from .mlp import MLP
 from .smc import SMC
 
 __all__ = [
@@ -44,7 +45,7 @@ __all__ = [
 ]
 
 #: dipc's own controllers by name.
-CONTROLLERS: dict[str, type[ControllerBase]] = {"dbsmc": DBSMC, "lqr": LQR, "smc": SMC, "none": NoControl}
+CONTROLLERS: dict[str, type[ControllerBase]] = {"dbsmc": DBSMC, "lqr": LQR, "smc": SMC, "mlp": MLP, "none": NoControl}
 #: The entry-point group in which a package declares its laws.
 ENTRY_POINT_GROUP = "dipc.controllers"
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba.extending import register_jitable
 
 from ..params import P_RIGID
@@ -237,3 +238,40 @@ def smc_law_t(t, x, cp, s1, c1, s2, c2):
     sg = cp[S + 1] * g0 + cp[S + 3] * g1 + cp[S + 5] * g2
     inv = guarded_inverse(sg, cp[SMC_DENMIN])
     return -inv * (sf + cp[SMC_LAM] * s + cp[SMC_ETA] * switching(s, cp[SMC_PHI]))
+
+
+# MLP packed layout: L (layers), activation (0 tanh, 1 ReLU), u_scale [N], the L + 1 layer widths
+# (the first 6), then for each layer its weights W (n_out x n_in, row-major) and biases b (n_out)
+MLP_L, MLP_ACT, MLP_USCALE, MLP_SIZES = 0, 1, 2, 3
+
+
+@register_jitable
+def mlp_law(t, y, p):
+    """A multilayer perceptron on what the controller sees: ``a_0 = y``, ``a_l = act(W_l a_{l-1} + b_l)``
+    for the hidden layers (tanh or ReLU), a linear output layer of width 1, then
+    ``u = u_scale clip(a_L, -1, 1)`` [N] (the Gym env's action and force, :class:`dipc.gym.DIPCEnv`).
+    Each neuron sums ``b + W[r, 0] a[0] + W[r, 1] a[1] + ...`` in that order.  ``p``: see ``MLP_*``
+    (built by :class:`dipc.controllers.MLP`)."""
+    n_layers = int(p[MLP_L])
+    relu = p[MLP_ACT] != 0.0
+    width = 6
+    for i in range(n_layers + 1):
+        width = max(width, int(p[MLP_SIZES + i]))
+    a = np.empty(width)
+    b = np.empty(width)
+    for i in range(6):
+        a[i] = y[i]
+    o = MLP_SIZES + n_layers + 1
+    for layer in range(n_layers):
+        n_in = int(p[MLP_SIZES + layer])
+        n_out = int(p[MLP_SIZES + layer + 1])
+        for r in range(n_out):
+            s = p[o + n_out * n_in + r]
+            for c in range(n_in):
+                s += p[o + r * n_in + c] * a[c]
+            if layer < n_layers - 1:
+                s = max(s, 0.0) if relu else math.tanh(s)
+            b[r] = s
+        o += n_out * n_in + n_out
+        a, b = b, a
+    return p[MLP_USCALE] * min(1.0, max(-1.0, a[0]))
