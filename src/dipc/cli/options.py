@@ -252,6 +252,9 @@ def controller_from(name: str, settings: dict[str, str], origin: dict[str, str],
             raise CLIError(f"{origin[key]}: {msg}") from None
         if "unknown parameter" in msg:
             raise CLIError(f"--set: {msg}") from None
+        param = next((p for p in controller_params(name) if msg.startswith(f"{p}: ")), None)
+        if param is not None:  # a parameter's own check (the MLP's weights): blame --set NAME
+            raise CLIError(f"--set {msg}") from None
         if isinstance(exc, (RuntimeWarning, ArithmeticError)):
             msg = f"a numerical failure in its design ({msg})"
         raise CLIError(f"{model_who or '--controller'}: {name} cannot be designed on this model: {msg}") from None
