@@ -176,9 +176,12 @@ def test_bad_arguments(kwargs, match):
         simulate_batch(dipc.DBSMC(), x0s, **args)
 
 
-def test_foreign_controller_rejected():
+def test_a_python_callable_runs_and_a_non_callable_is_rejected():
+    res = simulate_batch([lambda t, x: 0.0], PAPER_X0, t_final=0.1)  # the numpy loop (docs/custom-controllers.md)
+    ref = dipc.simulate(None, PAPER_X0, t_final=0.1)
+    assert res.x_final[0].tobytes() == ref.x[-1].tobytes()
     with pytest.raises(ValueError, match="controllers"):
-        simulate_batch([lambda t, x: 0.0], PAPER_X0, t_final=0.1)
+        simulate_batch([3.0], PAPER_X0, t_final=0.1)
 
 
 def test_kernel_disturbance_validation():
