@@ -1,9 +1,10 @@
-"""Drive the Gymnasium environment ``dipc/DIPC-v0`` with one of dipc's controllers.
+"""Drive the Gymnasium environment ``dipc/DIPC-v0`` with a controller: dipc's own, or yours.
 
 The controller's force ``u`` [N] becomes the normalised action ``u / max_force`` (the env clips it
 to [-1, 1], i.e. saturates the force at ``max_force``).  Run from the repository root::
 
     python examples/gym_controller.py --controller dbsmc --steps 1000 --gif episode.gif
+    python examples/gym_controller.py --controller examples/user_lqr.py:lqr   # a user's law (or callable)
 """
 
 from __future__ import annotations
@@ -44,7 +45,9 @@ def run_episode(controller_name: str = "dbsmc", steps: int = 1000, seed: int = 0
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--controller", default="dbsmc", choices=sorted(dipc.CONTROLLERS))
+    p.add_argument(
+        "--controller", default="dbsmc", help="a controller name, module:attr or file.py:attr (as dipc simulate)"
+    )
     p.add_argument("--steps", type=int, default=1000)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--gif", default=None, help="also save the episode as a GIF")

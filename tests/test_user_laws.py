@@ -232,7 +232,7 @@ def test_tune_a_user_law_with_declared_bounds(tmp_path):
     r = _dipc("tune", "--controller", law, "--out", str(out), *fast)
     assert r.returncode == 0, r.stderr
     best = (out / "best.toml").read_text()
-    assert f'name = "{law}"' in best and "kp_phi" in best
+    assert f'name = "{law}"' in best and "k1" in best
 
 
 @pytest.mark.parametrize("delay", [0.0, 0.003])
@@ -292,3 +292,15 @@ def test_a_law_from_a_file_pickles_as_its_path(tmp_path):
     r = subprocess.run([sys.executable, "-c", code, str(blob)], capture_output=True, text=True, cwd="/", timeout=300)
     assert r.returncode == 0, r.stderr
     assert r.stdout.split() == ["user_lqr.py:lqr", "0.1", repr(float(d(0.0, [0.1, 0, 0, 0, 0, 0])))]
+
+
+def test_a_user_law_drives_the_gym_env_example(monkeypatch, capsys):
+    pytest.importorskip("gymnasium")
+    import runpy
+
+    argv = ["gym_controller.py", "--controller", USER_LQR, "--steps", "30"]
+    monkeypatch.setattr(sys, "argv", argv)
+    with pytest.raises(SystemExit) as exc:
+        runpy.run_path(str(ROOT / "examples" / "gym_controller.py"), run_name="__main__")
+    assert exc.value.code == 0
+    assert "30 steps" in capsys.readouterr().out
