@@ -145,3 +145,27 @@ def check_output_path(
     if is_dir:
         raise CLIError(f"{option}: {str(p)!r} is a directory")
     return p
+
+
+#: The library's argument names and the flags of the run and sweep options they come from: a library
+#: error names its own argument, the command line names the flag.
+FLAGS_OF_ARGUMENTS = {
+    "t_final": "--t-final",
+    "dt": "--dt",
+    "substeps": "--substeps",
+    "axes": "--axes",
+    "shape": "--grid",
+    "chunk_size": "--chunk-size",
+    "u_max": "--u-max",
+    "track_limit": "--track-limit",
+}
+
+
+def flag_error(exc: Exception) -> CLIError:
+    """A library's ``ValueError`` as the command line's error: a message that starts with an argument's
+    name (``"t_final: ..."``, ``"axes needs ..."``) names its flag instead (:data:`FLAGS_OF_ARGUMENTS`)."""
+    msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+    for name, flag in FLAGS_OF_ARGUMENTS.items():
+        if msg.startswith((f"{name}:", f"{name} ")):
+            return CLIError(flag + msg[len(name) :])
+    return CLIError(msg)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..tables import STATE_NAMES
-from .common import CLIError
+from .common import CLIError, flag_error
 from .sweep_options import add_sweep_options, parse_pair, reach_scheduler, resolve_sweep, sweep_dir
 
 
@@ -54,8 +54,7 @@ def parse_grid(text: str) -> tuple[int, int]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..sweeps import roa_grid, roa_sample
-    from ..sweeps.reports import ROA_OUTPUTS, write_roa
+    from ..sweeps.reports import ROA_OUTPUTS
 
     ranges = {}
     for s in STATE_NAMES:
@@ -99,8 +98,19 @@ def run(args: argparse.Namespace) -> int:
         out = sweep_dir("roa", args)
         if out is not None:
             out.open(ROA_OUTPUTS + ("summary.json", "report.md"))
+        res = _roa(args, spec, axes, ranges, shape, out, common)
+    finally:
+        close()
+    return _finish(args, spec, res, out)
+
+
+def _roa(args, spec, axes, ranges, shape, out, common):
+    """The library's sweep; its errors name the flags (:func:`dipc.cli.common.flag_error`)."""
+    from ..sweeps import roa_grid, roa_sample
+
+    try:
         if args.sample is None:
-            res = roa_grid(
+            return roa_grid(
                 spec["controllers"],
                 axes=axes,
                 ranges=ranges,
@@ -110,10 +120,15 @@ def run(args: argparse.Namespace) -> int:
                 out=out,
                 **common,
             )
-        else:
-            res = roa_sample(spec["controllers"], n=args.sample, ranges=ranges, seed=args.seed, out=out, **common)
-    finally:
-        close()
+        return roa_sample(spec["controllers"], n=args.sample, ranges=ranges, seed=args.seed, out=out, **common)
+    except ValueError as exc:
+        raise flag_error(exc) from None
+
+
+def _finish(args, spec, res, out) -> int:
+    """The files and the printed fractions of a finished sweep."""
+    from ..sweeps.reports import write_roa
+
     if out is not None:
         model = next((c.model for n, c in spec["controllers"].items() if n == "dbsmc"), spec["params"])
         write_roa(out, res, options=out.manifest["options"], model=model)

@@ -15,7 +15,7 @@ import copy
 import json
 import math
 
-from .common import CLIError, nonnegative_int, parse_assignments, path_arg, positive_int
+from .common import CLIError, flag_error, nonnegative_int, parse_assignments, path_arg, positive_int
 from .options import STATE_OPTS, add_run_options, build_run, controller_list, controller_params, load_config
 
 __all__ = [
@@ -258,6 +258,13 @@ def run_sweep(command: str, args, spec: dict, outputs, sweep, write, **options):
 
 
 def _sweep(sweep, spec, args, out, scheduler, options):
+    try:
+        return _call_sweep(sweep, spec, args, out, scheduler, options)
+    except ValueError as exc:
+        raise flag_error(exc) from None
+
+
+def _call_sweep(sweep, spec, args, out, scheduler, options):
     return sweep(
         spec["controllers"],
         **options,

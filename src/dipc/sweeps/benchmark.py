@@ -154,7 +154,7 @@ def _cases(crit: Criterion, c_index: int, seed: int, base: DIPCParams, x_base, t
                 span = (t_final / 2.0 - 1.0) / 3.0
                 if span <= 0.1:
                     raise ValueError(
-                        "--t-final: the perturbation criterion needs t_final > 2.6 s (pulses in [1 s, t_final / 2])"
+                        "t_final: the perturbation criterion needs t_final > 2.6 s (pulses in [1 s, t_final / 2])"
                     )
                 t_on = 1.0 + span * (np.arange(3) + rng.random(3))
                 width = 0.05 + 0.05 * rng.random(3)

@@ -59,12 +59,12 @@ def _axis_values(lo: float, hi: float, n: int) -> NDArray[np.float64]:
 
 def _check_common(axes, shape):
     if len(axes) != 2 or axes[0] == axes[1]:
-        raise ValueError(f"--axes needs two different state components, got {','.join(axes)}")
+        raise ValueError(f"axes needs two different state components, got {','.join(axes)}")
     for a in axes:
         if a not in STATE_INDEX:
-            raise ValueError(f"--axes: unknown state component {a!r}; valid: {', '.join(STATE_NAMES)}")
+            raise ValueError(f"axes: unknown state component {a!r}; valid: {', '.join(STATE_NAMES)}")
     if len(shape) != 2 or any(isinstance(s, bool) or int(s) != s or s < 1 for s in shape):
-        raise ValueError(f"--grid must be two positive integers NxM, got {shape!r}")
+        raise ValueError(f"shape must be two positive integers (N, M), got {shape!r}")
 
 
 def realism_kw(realism, n: int, k: int, seed: int) -> dict:
