@@ -156,22 +156,28 @@ def derive_seeds(seed: int, n: int) -> NDArray[np.uint64]:
 def stack_controllers(controllers) -> PackedControllers:
     """:class:`PackedControllers` of a sequence of controllers (``None`` = no control): their laws
     (each once), their parameter vectors zero-padded to the longest, each run's law index."""
-    specs = [engine.controller_spec(c) for c in controllers]
+    return _stack([engine.controller_spec(c) for c in controllers])[0]
+
+
+def _stack(specs) -> tuple[PackedControllers, list[int]]:
+    """:func:`stack_controllers` of ``(law, p)`` pairs, and the length of each law's longest ``p``."""
     if not specs:
         raise ValueError("controllers must not be empty")
     laws: list = []
+    sizes: list[int] = []
     kinds = np.empty(len(specs), dtype=np.int64)
-    for i, (law, _) in enumerate(specs):
+    for i, (law, cp) in enumerate(specs):
         j = next((m for m, other in enumerate(laws) if other is law), None)
         if j is None:
             laws.append(law)
+            sizes.append(0)
             j = len(laws) - 1
         kinds[i] = j
-    width = max(cp.size for _, cp in specs)
-    cps = np.zeros((len(specs), width))
+        sizes[j] = max(sizes[j], cp.size)
+    cps = np.zeros((len(specs), max(cp.size for _, cp in specs)))
     for i, (_, cp) in enumerate(specs):
         cps[i, : cp.size] = cp
-    return PackedControllers(tuple(laws), cps, kinds)
+    return PackedControllers(tuple(laws), cps, kinds), sizes
 
 
 def per_run(a, name: str, inner: tuple[int, ...], finite: bool = True) -> NDArray[np.float64]:
@@ -229,10 +235,8 @@ def controllers_arrays(controllers):
     if isinstance(controllers, (list, tuple)) and controllers:
         if all(map(_is_controller, controllers)):
             memo: dict = {}
-            controllers = [_as_controller(c, memo) for c in controllers]
-            laws, cps, kinds = stack_controllers(controllers)
-            sizes = [max(engine.controller_spec(c)[1].size for c, k in zip(controllers, kinds) if k == i)
-                     for i in range(len(laws))]  # fmt: skip
+            specs = [engine.controller_spec(_as_controller(c, memo)) for c in controllers]
+            (laws, cps, kinds), sizes = _stack(specs)
             return tuple(zip(laws, sizes)), kinds, cps
     raise ValueError(
         "controllers must be a controller with a law (dipc's own, a dipc.Law, a LawController) or None, "

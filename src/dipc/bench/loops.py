@@ -66,7 +66,6 @@ from .model import (
     LONG_RUN_T,
     REALISTIC_FRICTION,
     REALISTIC_ROW,
-    USER_LAW_BASELINE,
     BenchReport,
     BenchSettings,
     LawCost,
@@ -77,6 +76,7 @@ from .model import (
     paired_times,
     steps_of,
 )
+from .user_law import time_user_law, time_user_law_batch
 
 __all__ = ["Loop", "TIMERS", "law_costs", "realistic", "time_long_run"]
 
@@ -310,88 +310,6 @@ def _time_batch(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) -> Non
     )
 
 
-def user_lqr():
-    """The LQR law written as a user would write it: ``examples/user_lqr.py``'s ``lqr`` (its file in a
-    source checkout), with its defaults (dipc's default LQR gains)."""
-    from pathlib import Path
-
-    from ..controllers import make_controller
-
-    path = Path(__file__).resolve().parents[3] / "examples" / "user_lqr.py"
-    if not path.is_file():
-        raise FileNotFoundError(f"{path} (the user-law rows need the examples/ of a source checkout)")
-    return make_controller(f"{path}:lqr")
-
-
-def _user_law_pair(s: BenchSettings, log: Log):
-    import dipc
-
-    try:
-        return user_lqr(), dipc.LQR()
-    except FileNotFoundError as exc:
-        log(f"user-law rows skipped: {exc}")
-        return None
-
-
-def _time_user_law(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
-    """``examples/user_lqr.py``'s law against the built-in LQR, single compiled runs, alternating."""
-    from .. import engine
-
-    pair = _user_law_pair(s, log)
-    if pair is None:
-        rep.skipped["compiled-user-law"] = "examples/user_lqr.py not found"
-        return
-    user, builtin = pair
-
-    def run(c):
-        return engine.simulate_one(c, loop.x0, loop.plant, loop.n, DT, 1, loop.zeros, None, None)[0]
-
-    t0 = time.perf_counter()
-    ref = run(user)  # compile (or load from the cache) the user's law
-    log(f"compiled-user-law: first call (compile or cache load) {time.perf_counter() - t0:.2f} s")
-    run(builtin)
-    t_user = median_time(lambda: run(user), s.compiled_repeats)
-    t_builtin = median_time(lambda: run(builtin), s.compiled_repeats)
-    dev = float(np.max(np.abs(ref - run(builtin))))
-    rep.rows.append(Timing("compiled-user-law", t_user, s.compiled_repeats, dev))
-    rep.extra.append(Timing(f"compiled ({USER_LAW_BASELINE})", t_builtin, s.compiled_repeats, 0.0, "not in --json"))
-
-
-def _time_user_law_batch(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
-    """The user's LQR law against the built-in LQR in the batch (lanes), alternating."""
-    from ..batch import simulate_batch
-
-    pair = _user_law_pair(s, log)
-    if pair is None:
-        rep.skipped["compiled-batch-user-law"] = "examples/user_lqr.py not found"
-        return
-    user, builtin = pair
-    args = {"t_final": loop.n * DT, "dt": DT, "n_runs": s.n_batch}
-    out = {}
-    for c in (user, builtin):
-        simulate_batch(c, loop.x0, t_final=loop.n * DT, dt=DT, n_runs=2)  # compile / load
-    t_user, t_builtin = [], []
-    for i in range(s.repeats):
-        tag = f"(N={s.n_batch}) {i + 1}/{s.repeats}"
-        t_user.append(
-            median_time(lambda: out.update(u=simulate_batch(user, loop.x0, **args)), 1, f"user law {tag}", log)
-        )
-        t_builtin.append(
-            median_time(lambda: out.update(b=simulate_batch(builtin, loop.x0, **args)), 1, f"lqr {tag}", log)
-        )
-    dev = float(np.max(np.abs(out["u"].x_final - out["b"].x_final)))
-    rep.rows.append(Timing("compiled-batch-user-law", statistics.median(t_user) / s.n_batch, s.repeats, dev))
-    rep.extra.append(
-        Timing(
-            f"compiled-batch ({USER_LAW_BASELINE})",
-            statistics.median(t_builtin) / s.n_batch,
-            s.repeats,
-            0.0,
-            "not in --json",
-        )
-    )
-
-
 TIMERS = {
     "python-control": _time_python_control,
     "solve_ivp": _time_solve_ivp,
@@ -399,8 +317,8 @@ TIMERS = {
     "compiled": _time_compiled,
     REALISTIC_ROW: _time_realistic,
     "compiled-batch": _time_batch,
-    "compiled-user-law": _time_user_law,
-    "compiled-batch-user-law": _time_user_law_batch,
+    "compiled-user-law": time_user_law,
+    "compiled-batch-user-law": time_user_law_batch,
 }
 
 

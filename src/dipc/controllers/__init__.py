@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from .base import Controller, ControllerBase, NoControl, ParamSpec
 from .dbsmc import DBSMC
-from .law import Law, LawController, Param, law
+from .law import Law, Param, law
+from .law_controller import LawController
 from .lqr import LQR, LQRDesign, lqr_design
 from .mlp import MLP
 from .registry import CONTROLLERS, PythonController, describe_controller, entry_point_names, make_controller, resolve

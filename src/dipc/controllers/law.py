@@ -18,7 +18,7 @@ values, concatenated in the declared order::
         return u
 
     run = dipc.simulate(pd, dipc.PAPER_X0)                 # the defaults
-    run = dipc.simulate(pd.controller(k=(...)), dipc.PAPER_X0)
+    run = dipc.simulate(pd.controller(k=(...)), dipc.PAPER_X0)   # a LawController (law_controller.py)
 
 A law that numba can compile (``@numba.njit`` or plain Python in numba's subset) runs in the
 compiled engine (:mod:`dipc.engine`); ``y`` is then a tuple of 6 floats and ``p`` a float64 array
@@ -28,20 +28,22 @@ Python callable ``(t, y) -> u`` runs on the numpy path (``docs/custom-controller
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import inspect
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..params import DIPCParams
 
-__all__ = ["Param", "Law", "law", "LawController", "parse_vector", "python_function", "python_law"]
+if TYPE_CHECKING:
+    from .law_controller import LawController
+
+__all__ = ["Param", "Law", "law", "parse_vector", "python_function", "python_law", "describe_params"]
 
 #: Scales of a parameter's search range (``dipc tune``).
 SCALES = ("linear", "log")
@@ -205,7 +207,6 @@ class Law:
     fn_t: Callable | None = None
     length: int | None = None
     jit: bool = True
-    key: str = field(init=False, repr=False, default="")
 
     def __post_init__(self) -> None:
         if not callable(self.fn):
@@ -225,7 +226,16 @@ class Law:
         if len(set(names)) != len(names):
             raise ValueError(f"law {name}: parameter names repeat: {', '.join(names)}")
         object.__setattr__(self, "params", params)
-        object.__setattr__(self, "key", f"{_safe(name)}-{_source_digest(self.fn, self.fn_t)}")
+
+    @property
+    def key(self) -> str:
+        """``<name>-<digest of its source file>``: what the engine's compile cache of the law is named
+        by (computed at the first compiled use, not when the law is made)."""
+        key = self.__dict__.get("_key")
+        if key is None:
+            key = f"{_safe(self.name)}-{_source_digest(self.fn, self.fn_t)}"
+            object.__setattr__(self, "_key", key)
+        return key
 
     @property
     def size(self) -> int:
@@ -244,6 +254,8 @@ class Law:
 
     def controller(self, model: DIPCParams | None = None, **values) -> LawController:
         """The law with parameter ``values`` (the defaults for the others) and a design ``model``."""
+        from .law_controller import LawController
+
         return LawController(self, values, model)
 
     def __repr__(self) -> str:
@@ -278,126 +290,6 @@ def law(fn: Callable | None = None, *, name: str = "", params=(), description: s
     return deco if fn is None else deco(fn)
 
 
-class LawController:
-    """A user's :class:`Law` with its parameter values: what ``simulate`` and the batch run.
-
-    Callable as ``(t, x) -> u`` [N] like every dipc controller; :meth:`packed` is ``p``.
-    """
-
-    def __init__(self, law: Law, values: dict | None = None, model: DIPCParams | None = None) -> None:
-        if not isinstance(law, Law):
-            raise ValueError(f"LawController: law must be a dipc.Law, got {type(law).__name__}")
-        values = dict(values or {})
-        by_name = {p.name: p for p in law.params}
-        unknown = [k for k in values if k not in by_name]
-        if unknown:
-            valid = ", ".join(by_name) or "(none)"
-            raise ValueError(f"unknown parameter {unknown[0]!r} for controller {law.name!r}; valid: {valid}")
-        checked = {}
-        for p in law.params:
-            if p.name in values:
-                checked[p.name] = p.check(values[p.name])
-            elif p.default is None:
-                raise ValueError(f"controller {law.name!r}: parameter {p.name} has no default; give it with --set")
-            else:
-                checked[p.name] = p.default
-        if model is not None and not isinstance(model, DIPCParams):
-            raise ValueError(f"{law.name}: model must be a DIPCParams, got {type(model).__name__}")
-        self.law = law
-        self.name = law.name
-        #: The name it was made from (``--controller`` / ``[controller] name``; the law's name by default).
-        self.origin = law.name
-        self.description = law.description
-        self.values = checked
-        self.model = DIPCParams() if model is None else model
-        flat = [v for p in law.params for v in (checked[p.name] if p.vector else (checked[p.name],))]
-        packed = np.ascontiguousarray(flat, dtype=np.float64)
-        packed.setflags(write=False)
-        self._packed = packed
-
-    def packed(self) -> np.ndarray:
-        """The parameter vector ``p`` (read-only float64)."""
-        return self._packed
-
-    @property
-    def specs(self) -> tuple[Param, ...]:
-        """The law's declared parameters (as a controller class's ``specs``)."""
-        return self.law.params
-
-    def __getattr__(self, name: str):
-        values = self.__dict__.get("values")
-        if values is not None and name in values:
-            return values[name]
-        raise AttributeError(f"{type(self).__name__} of law {self.__dict__.get('name')!r} has no attribute {name!r}")
-
-    def __call__(self, t: float, x) -> float:
-        return float(self.law.py(t, tuple(float(v) for v in x), self._packed))
-
-    def params_dict(self) -> dict[str, Any]:
-        """The parameter values for the record (vectors as lists)."""
-        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.values.items()}
-
-    def replace(self, **changes) -> LawController:
-        model = changes.pop("model", self.model)
-        out = LawController(self.law, {**self.values, **changes}, model)
-        out.origin, out.name = self.origin, self.name
-        return out
-
-    def gain_at_upright(self, h: float = 1e-6) -> np.ndarray:
-        """``du/dx`` at the upright (``x = 0``, ``t = 0``) by central differences of step ``h``."""
-        grad = np.empty(6)
-        for i in range(6):
-            e = np.zeros(6)
-            e[i] = h
-            grad[i] = (self(0.0, e) - self(0.0, -e)) / (2 * h)
-        return grad
-
-    def from_settings(self, settings: dict[str, str], model: DIPCParams | None = None) -> LawController:
-        out = LawController(self.law, settings, model)
-        out.origin, out.name = self.origin, self.name
-        return out
-
-    def describe(self) -> list[tuple[str, str, str, str]]:
-        return describe_params(self.law.params)
-
-    def __repr__(self) -> str:
-        vals = ", ".join(f"{k}={v!r}" for k, v in self.values.items())
-        return f"LawController({self.law.name}, {vals})"
-
-    def __reduce__(self):
-        """Made from a name (``file.py:attr``, ``module:attr``, an entry point): rebuilt from that name
-        in the process that unpickles it (a worker of a sweep), so a law from a file travels as its
-        path; otherwise pickled as the law object itself."""
-        spec = self.__dict__.get("spec")
-        if spec is None:
-            return (_rebuild, (self.law, self.values, self.model, self.origin, self.name))
-        return (_rebuild_from_spec, (spec, self.values, self.model, self.origin, self.name))
-
-    def __eq__(self, other) -> bool:
-        return (
-            isinstance(other, LawController)
-            and other.law is self.law
-            and other.values == self.values
-            and other.model == self.model
-        )
-
-    __hash__ = None  # type: ignore[assignment]
-
-
-def _rebuild(law, values, model, origin, name):
-    out = LawController(law, values, model)
-    out.origin, out.name = origin, name
-    return out
-
-
-def _rebuild_from_spec(spec, values, model, origin, name):
-    from .registry import resolve
-
-    out = _rebuild(resolve(spec), values, model, origin, name)
-    out.spec = spec
-    return out
-
-
 def describe_params(params) -> list[tuple[str, str, str, str]]:
     """Rows ``(name, default, unit, description)`` of declared parameters."""
     rows = []
@@ -406,10 +298,3 @@ def describe_params(params) -> list[tuple[str, str, str, str]]:
         text = "" if d is None else ",".join(f"{v:g}" for v in d) if isinstance(d, tuple) else f"{d:g}"
         rows.append((p.name, text, p.unit, p.description))
     return rows
-
-
-def replace_values(ctrl, **changes):
-    """``ctrl`` with some parameter values changed (a dataclass controller or a :class:`LawController`)."""
-    if isinstance(ctrl, LawController):
-        return ctrl.replace(**changes)
-    return dataclasses.replace(ctrl, **changes)

@@ -22,6 +22,7 @@ import numpy as np
 from .. import kernels
 from .base import ControllerBase, ParamSpec, check_positive
 from .law import Law
+from .law_controller import central_gain
 
 __all__ = ["MLP", "ACTIVATIONS", "DEFAULT_U_SCALE"]
 
@@ -82,12 +83,7 @@ class MLP(ControllerBase):
 
     def gain_at_upright(self, h: float = 1e-6) -> np.ndarray:
         """``du/dx`` at the upright by central differences (where the output is not clipped)."""
-        grad = np.empty(6)
-        for i in range(6):
-            e = np.zeros(6)
-            e[i] = h
-            grad[i] = (self(0.0, e) - self(0.0, -e)) / (2 * h)
-        return grad
+        return central_gain(self, h)
 
     @classmethod
     def from_settings(cls, settings: dict[str, str], model=None) -> MLP:

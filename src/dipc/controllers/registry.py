@@ -17,10 +17,8 @@ from __future__ import annotations
 
 import hashlib
 import importlib
-import importlib.metadata
 import importlib.util
 import inspect
-import math
 import sys
 from pathlib import Path
 
@@ -29,7 +27,8 @@ import numpy as np
 from ..params import DIPCParams
 from .base import ControllerBase, NoControl
 from .dbsmc import DBSMC
-from .law import Law, LawController, describe_params, python_law
+from .law import Law, describe_params, python_law
+from .law_controller import LawController, central_gain
 from .lqr import LQR
 from .mlp import MLP
 from .smc import SMC
@@ -78,17 +77,14 @@ class PythonController:
         return {}
 
     def gain_at_upright(self, h: float = 1e-6) -> np.ndarray:
-        """``du/dx`` at the upright by central differences (as :meth:`dipc.LawController.gain_at_upright`)."""
-        grad = np.empty(6)
-        for i in range(6):
-            e = np.zeros(6)
-            e[i] = h
-            grad[i] = (float(self.fn(0.0, e)) - float(self.fn(0.0, -e))) / (2 * h)
-        return grad
+        """``du/dx`` at the upright by central differences (:func:`dipc.controllers.law.central_gain`)."""
+        return central_gain(self, h)
 
 
 def entry_point_names() -> dict[str, str]:
     """``{name: value}`` of the entry points of the group ``dipc.controllers``."""
+    import importlib.metadata  # noqa: PLC0415 (only where a name is looked up, not at import dipc)
+
     return {ep.name: ep.value for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP)}
 
 
@@ -195,8 +191,7 @@ def _checked_callable(fn, name: str, shown: str) -> PythonController:
         u = fn(0.0, np.zeros(6))
     except Exception as exc:
         raise ValueError(f"{shown}: calling it at the upright failed: {type(exc).__name__}: {_line(exc)}") from None
-    if not math.isfinite(_number(u, shown)):
-        pass  # a non-finite force ends a run as diverged, with its reason; the name is valid
+    _number(u, shown)  # a non-finite number is valid here: it ends a run as diverged, with its reason
     ctrl = PythonController(fn, short_name(name))
     ctrl.spec = absolute_spec(name)
     return ctrl

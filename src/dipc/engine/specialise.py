@@ -92,7 +92,7 @@ def _first_line(exc: BaseException) -> str:
 _SIG_ARRAY = numba.types.Array(numba.float64, 1, "C", readonly=True)
 
 
-def _jitted(fn, name: str):
+def _jitted(fn):
     """``fn`` as a numba dispatcher (``fn`` itself when it is one), compiled for the engine's
     argument types ``(float64, 6 floats, read-only float64 array)``; :class:`LawCompileError` if not."""
     disp = fn
@@ -126,11 +126,11 @@ def _law_globals(law, plen: int):
     builtin = getattr(law.fn, "__module__", "") in BUILTIN_LAW_MODULES
     if builtin:
         return law.fn, law.fn_t or _adapter(law.fn), plen <= LANE_PARAMS_MAX
-    fn = _jitted(law.fn, law.name)
+    fn = _jitted(law.fn)
     _probe(fn, law.name, 3, _SIG_ARRAY)
     fn_t = None
     if law.fn_t is not None:
-        fn_t = _jitted(law.fn_t, law.name)
+        fn_t = _jitted(law.fn_t)
         _probe(fn_t, law.name, 7, _SIG_ARRAY)
     lanes_ok = plen <= LANE_PARAMS_MAX
     if lanes_ok:
