@@ -261,3 +261,20 @@ def test_console_script_help():
     assert proc.returncode == 0, proc.stderr
     for opt in ("--controller", "--param", "--set", "--output", "--config", "--phi1"):
         assert opt in proc.stdout
+
+
+def test_python_m_dipc_runs_the_cli_and_importing_it_does_not(capsys):
+    import runpy
+
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    proc = subprocess.run(
+        [sys.executable, "-m", "dipc", "--version"], capture_output=True, text=True, timeout=120, env=env
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split() == ["dipc", dipc.__version__]
+    bad = subprocess.run(
+        [sys.executable, "-m", "dipc", "simulate", "--dt", "0"], capture_output=True, text=True, timeout=120, env=env
+    )
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1
+    runpy.run_module("dipc.__main__", run_name="dipc.__main__")  # imported, not run: no exit, nothing printed
+    assert capsys.readouterr() == ("", "")

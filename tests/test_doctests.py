@@ -18,8 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def _modules() -> list[str]:
     names = ["dipc"]
     for info in pkgutil.walk_packages(dipc.__path__, "dipc."):
-        if not info.name.endswith("__main__"):  # runs the CLI on import
-            names.append(info.name)
+        names.append(info.name)
     return sorted(names)
 
 
