@@ -20,6 +20,7 @@ Both are also timed on the *continuous* closed loop ``F(x, DBSMC(t, x))`` in one
 closed-loop ``nlsys`` update function / one ``solve_ivp`` with ``t_eval`` = the grid): far
 fewer calls, but a different system (the controller is not sampled at 1 kHz; the deviation
 from the ZOH trajectory shows it).  They are extra rows, not in ``--json``.
+
 ``numpy``
     ``dipc.simulate(..., backend="numpy")``: the readable Python ZOH + RK4 loop.
 ``compiled``

@@ -1,20 +1,20 @@
 """Decoupled Backstepping Sliding Mode Controller (DB-SMC), paper eq. (10)-(25).
 
-==========  =========================================================  =======
-symbol      meaning (paper equation)                                   default
-==========  =========================================================  =======
-yd0         cart set point y_d0 [m] (eq. 10)                           0
-yd1, yd2    angle references y_d1, y_d2 [rad] (eq. 10)                 0, 0
-c0          cart surface slope, s0 = c0 e0 + e0_dot [1/s] (eq. 14)     0.2
-c1          slope of s_d1 = c1 (e1 - z_D1) + e1_dot [1/s] (eq. 21)     1
-c2          slope of s_d2 = c2 (e2 - z_D2) + e2_dot [1/s] (eq. 23)     6.5
-c3          reaching gain on s_d2 [1/s] (eq. 18, 25)                   1
-C           switching gain [rad/s^2] (eq. 19, 25)                      6
-Delta       boundary layer of the switching term [rad/s] (sec. 4)     5
-Dz1, Dz2    boundary layers Delta_Dz1, Delta_Dz2 (eq. 22, 24)          5, 5
-zu1, zu2    bounds z_Du1, z_Du2 of z_D1, z_D2 [rad], 0 < zu < 1        0.92
-g2_min      floor on |g2(x)| in 1/g2 [rad/(s^2 N)] (dipc's guard)     0.05
-==========  =========================================================  =======
+========  =========================================================  =======
+symbol    meaning (paper equation)                                   default
+========  =========================================================  =======
+yd0       cart set point y_d0 [m] (eq. 10)                           0
+yd1, yd2  angle references y_d1, y_d2 [rad] (eq. 10)                 0, 0
+c0        cart surface slope, s0 = c0 e0 + e0_dot [1/s] (eq. 14)     0.2
+c1        slope of s_d1 = c1 (e1 - z_D1) + e1_dot [1/s] (eq. 21)     1
+c2        slope of s_d2 = c2 (e2 - z_D2) + e2_dot [1/s] (eq. 23)     6.5
+c3        reaching gain on s_d2 [1/s] (eq. 18, 25)                   1
+C         switching gain [rad/s^2] (eq. 19, 25)                      6
+Delta     boundary layer of the switching term [rad/s] (sec. 4)      5
+Dz1, Dz2  boundary layers Delta_Dz1, Delta_Dz2 (eq. 22, 24)          5, 5
+zu1, zu2  bounds z_Du1, z_Du2 of z_D1, z_D2 [rad], 0 < zu < 1        0.92
+g2_min    floor on ``|g2(x)|`` in 1/g2 [rad/(s^2 N)] (dipc's guard)  0.05
+========  =========================================================  =======
 
 The law (eq. 25)::
 

@@ -14,10 +14,10 @@ from .law import Law
 
 __all__ = ["LQR", "LQRDesign", "lqr_design", "DEFAULT_Q", "DEFAULT_R"]
 
-#: Default state weights, Bryson's rule (1 / max acceptable value^2) for |x0| <= 0.5 m,
-#: |x0_dot| <= 1 m/s, |phi1|, |phi2| <= 0.1 rad and |phi_dot| <= 1 rad/s (docs/controllers.md).
+#: Default state weights, Bryson's rule (1 / max acceptable value^2) for ``|x0| <= 0.5`` m,
+#: ``|x0_dot| <= 1`` m/s, ``|phi1|, |phi2| <= 0.1`` rad and ``|phi_dot| <= 1`` rad/s (docs/controllers.md).
 DEFAULT_Q: tuple[float, ...] = (4.0, 1.0, 100.0, 1.0, 100.0, 1.0)
-#: Default input weight, Bryson's rule for |u| <= 25 N (the paper's peak force).
+#: Default input weight, Bryson's rule for ``|u| <= 25`` N (the paper's peak force).
 DEFAULT_R: float = 1.0 / 25.0**2
 
 

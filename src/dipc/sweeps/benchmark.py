@@ -4,30 +4,30 @@ Every criterion sweeps one effect over 21 severities, from nominal (level 0) to 
 controller runs the same runs from the same base initial state (default the paper's) on the same
 plant, and keeps its nominal design model.
 
-=================  =========================================================  ==========  =====
-criterion          severity levels (21)                                        runs/level  kind
-=================  =========================================================  ==========  =====
-``m_c`` ... ``J2``  ratio r = 10^(i/20) (1 to 10): the plant's parameter times   2           det.
-                    r and times 1/r (a level succeeds when both runs do)
-``force-noise``     white Gaussian force noise, std 0 to 100 N per 1-ms sample   10          stoch.
-``saturation``      actuator limit u_max: none, then 40 N down to 2 N            1           det.
-                    (geometric, 19 steps)
-``perturbation``    three force pulses of height A U(0.5, 1) (random sign),      10          stoch.
-                    width U(0.05, 0.1) s, one at a uniform time in each third of
-                    [1 s, t_final / 2] (half the run is left to settle);
-                    A from 0 to 500 N (:data:`PULSE_MAX`)
-``initial-angle``   (phi1, phi2) = a (cos t, sin t), t ~ U(0, 2 pi), the rest    10          stoch.
-                    of the state at 0; a from 0 to 0.8 rad
-``friction-viscous`` unmodelled viscous friction k (20 N s/m on the cart,        1           det.
-                    0.05 N m s/rad on each joint), k from 0 to 1
-``friction-coulomb`` unmodelled Coulomb friction k (5 N on the cart, 0.01 N m   1           det.
-                    on each joint), k from 0 to 1
-``actuator-lag``    first-order lag of the force, tau_u from 0 to 0.1 s         1           det.
-``measurement-noise`` Gaussian sensor noise, std s on x0, phi1, phi2 and 10 s   10          stoch.
-                    on the rates (m, rad, m/s, rad/s), s from 0 to 0.04
-``measurement-delay`` the controller sees the state of ``delay`` earlier,       1           det.
-                    0 to 60 ms in whole control periods
-=================  =========================================================  ==========  =====
+=====================  ============================================================  ==========  ======
+criterion              severity levels (21)                                          runs/level  kind
+=====================  ============================================================  ==========  ======
+``m_c`` ... ``J2``     ratio r = 10^(i/20) (1 to 10): the plant's parameter times    2           det.
+                       r and times 1/r (a level succeeds when both runs do)
+``force-noise``        white Gaussian force noise, std 0 to 100 N per 1-ms sample    10          stoch.
+``saturation``         actuator limit u_max: none, then 40 N down to 2 N             1           det.
+                       (geometric, 19 steps)
+``perturbation``       three force pulses of height A U(0.5, 1) (random sign),       10          stoch.
+                       width U(0.05, 0.1) s, one at a uniform time in each third of
+                       [1 s, t_final / 2] (half the run is left to settle);
+                       A from 0 to 500 N (:data:`PULSE_MAX`)
+``initial-angle``      (phi1, phi2) = a (cos t, sin t), t ~ U(0, 2 pi), the rest     10          stoch.
+                       of the state at 0; a from 0 to 0.8 rad
+``friction-viscous``   unmodelled viscous friction k (20 N s/m on the cart,          1           det.
+                       0.05 N m s/rad on each joint), k from 0 to 1
+``friction-coulomb``   unmodelled Coulomb friction k (5 N on the cart, 0.01 N m      1           det.
+                       on each joint), k from 0 to 1
+``actuator-lag``       first-order lag of the force, tau_u from 0 to 0.1 s           1           det.
+``measurement-noise``  Gaussian sensor noise, std s on x0, phi1, phi2 and 10 s       10          stoch.
+                       on the rates (m, rad, m/s, rad/s), s from 0 to 0.04
+``measurement-delay``  the controller sees the state of ``delay`` earlier,           1           det.
+                       0 to 60 ms in whole control periods
+=====================  ============================================================  ==========  ======
 
 The friction and hardware criteria use the plant's friction fields and :class:`dipc.Realism`; the
 controllers' design models stay friction-free and ideal.

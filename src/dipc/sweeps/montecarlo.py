@@ -3,20 +3,20 @@
 Draws (``numpy.random.default_rng(seed)``, one row of draws per run, the same rows for every
 controller; every controller keeps its nominal design model):
 
-=====================  ===================================================================
-option                 distribution
-=====================  ===================================================================
-``mass=r``             ``m_c, m_p1, m_p2`` each times an independent ``U(1 - r, 1 + r)``
-``length=r``           ``L1, L2`` each times ``U(1 - r, 1 + r)`` (the centre-of-mass distances
-                       ``r1, r2`` with them: the links stay uniform)
-``inertia=r``          ``J1, J2`` each times ``U(1 - r, 1 + r)``
-``friction=(a, b)``    viscous ``b0, b1, b2`` each ``U(a, b)`` [N s/m, N m s/rad]
-``x0_spread=s``        ``phi1, phi2`` each plus ``U(-s, s)`` rad around the base initial state
-``lag=(a, b)``         actuator lag ``tau_u ~ U(a, b)`` s (:class:`dipc.Realism`)
-``delay=(a, b)``       measurement delay ``U(a, b)`` s, rounded to whole control periods
-``sensor_noise=(a, b)`` sensor noise std ``s ~ U(a, b)`` on ``x0, phi1, phi2`` and ``10 s`` on the
-                       rates (the sensor noise itself seeded per case, the same for every controller)
-=====================  ===================================================================
+=======================  ==============================================================================
+option                   distribution
+=======================  ==============================================================================
+``mass=r``               ``m_c, m_p1, m_p2`` each times an independent ``U(1 - r, 1 + r)``
+``length=r``             ``L1, L2`` each times ``U(1 - r, 1 + r)`` (the centre-of-mass distances
+                         ``r1, r2`` with them: the links stay uniform)
+``inertia=r``            ``J1, J2`` each times ``U(1 - r, 1 + r)``
+``friction=(a, b)``      viscous ``b0, b1, b2`` each ``U(a, b)`` [N s/m, N m s/rad]
+``x0_spread=s``          ``phi1, phi2`` each plus ``U(-s, s)`` rad around the base initial state
+``lag=(a, b)``           actuator lag ``tau_u ~ U(a, b)`` s (:class:`dipc.Realism`)
+``delay=(a, b)``         measurement delay ``U(a, b)`` s, rounded to whole control periods
+``sensor_noise=(a, b)``  sensor noise std ``s ~ U(a, b)`` on ``x0, phi1, phi2`` and ``10 s`` on the
+                         rates (the sensor noise itself seeded per case, the same for every controller)
+=======================  ==============================================================================
 
 The plant and state draws are taken in this fixed layout whatever the options (one row of 12
 uniforms per case from ``default_rng(seed)``), the realism draws from ``default_rng([seed, 1])``

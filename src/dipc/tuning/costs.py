@@ -5,9 +5,9 @@ The cost of a candidate is the mean over the scenario set of the per-run cost
     J_run = w_x0 M_x0 + w_phi1 M_phi1 + w_phi2 M_phi2 + w_effort * effort      (a run that completes)
     J_run = penalty * (2 - t_fail / t_final)                                  (a run that fails)
 
-where ``M`` is the cost's metric of each coordinate (``itae``: integral of t |e| dt [m s^2 or
-rad s^2]; ``iae``: integral of |e| dt; ``ise``: integral of e^2 dt) and ``effort`` the integral
-of u^2 dt [N^2 s] (``docs/metrics.md``).  A failed run (a pendulum fell, the cart left the track,
+where ``M`` is the cost's metric of each coordinate (``itae``: integral of ``t |e| dt`` [m s^2 or
+rad s^2]; ``iae``: integral of ``|e| dt``; ``ise``: integral of ``e^2 dt``) and ``effort`` the
+integral of ``u^2 dt`` [N^2 s] (``docs/metrics.md``).  A failed run (a pendulum fell, the cart left the track,
 the state diverged) costs between ``penalty`` and ``2 penalty``, more the earlier it fails, and
 never less than a completed run with moderate metrics.  A rejected candidate (outside the bounds or
 with an unstable linearized loop, :meth:`dipc.tuning.space.SearchSpace.violation`) is not

@@ -9,17 +9,17 @@ boundary layer ``Delta`` is wide enough, ``dipc analyze`` prints the same eigenv
 checked per candidate by :meth:`SearchSpace.violation`; a violating candidate is rejected without
 being simulated.
 
-============  ===================================================================  =========
-controller    tuned parameters (bounds; ``log``: searched on a log scale)          fixed
-============  ===================================================================  =========
-``dbsmc``     c0 [0.01, 10] log, c1 [0.05, 20] log, c2 [0.5, 50] log,              yd*, g2_min
-              c3 [0.01, 50] log, C [0.01, 50] log, Delta [0.1, 50] log,
-              Dz1, Dz2 [0.1, 50] log, zu1, zu2 [0.05, 0.99]
-``lqr``       Q_x0 .. Q_phi2_dot (the diagonal of Q) [1e-3, 1e4] log,              yd0
-              R [1e-5, 1] log
-``smc``       p1 .. p5 (sliding poles ``-p_i``) [0.2, 20] log, lam [0.01, 50] log,   den_min, yd0
-              eta [0.01, 50] log, phi [0.01, 5] log
-============  ===================================================================  =========
+==========  ====================================================================  ============
+controller  tuned parameters (bounds; ``log``: searched on a log scale)           fixed
+==========  ====================================================================  ============
+``dbsmc``   c0 [0.01, 10] log, c1 [0.05, 20] log, c2 [0.5, 50] log,               yd*, g2_min
+            c3 [0.01, 50] log, C [0.01, 50] log, Delta [0.1, 50] log,
+            Dz1, Dz2 [0.1, 50] log, zu1, zu2 [0.05, 0.99]
+``lqr``     Q_x0 .. Q_phi2_dot (the diagonal of Q) [1e-3, 1e4] log,               yd0
+            R [1e-5, 1] log
+``smc``     p1 .. p5 (sliding poles ``-p_i``) [0.2, 20] log, lam [0.01, 50] log,  den_min, yd0
+            eta [0.01, 50] log, phi [0.01, 5] log
+==========  ====================================================================  ============
 
 A user's law (:class:`dipc.Law`) is tunable where its declared parameters have ``bounds``: each
 such scalar, and each entry ``NAME_i`` of such a vector, is searched on the parameter's ``scale``.
