@@ -10,7 +10,10 @@
     obs, info = env.reset(seed=0)
 
 Keyword arguments of ``gymnasium.make`` go to :class:`DIPCEnv` (``params=``, ``dt=``,
-``max_force=``, ``track_limit=``, ``disturbance=``, ...).  See ``docs/animation-gym-interop.md``.
+``max_force=``, ``track_limit=``, ``disturbance=``, ``task=``, ``randomization=``, ...).
+``gymnasium.make_vec(ENV_ID, num_envs=N, vectorization_mode="vector_entry_point")`` builds
+:class:`DIPCVectorEnv`, N envs stepped in one compiled call, each bit for bit the single env.
+See ``docs/animation-gym-interop.md`` and ``docs/learning.md``.
 """
 
 from __future__ import annotations
@@ -21,8 +24,20 @@ except ModuleNotFoundError as exc:  # pragma: no cover - depends on the installa
     raise ModuleNotFoundError("dipc.gym needs gymnasium: pip install 'dipc[gym]'", name=exc.name) from None
 
 from .env import DEFAULT_REWARD_WEIGHTS, OBS_HEADROOM, DIPCEnv
+from .randomization import Normal, Randomization, Uniform
+from .vector import DIPCVectorEnv
 
-__all__ = ["DIPCEnv", "ENV_ID", "MAX_EPISODE_STEPS", "DEFAULT_REWARD_WEIGHTS", "OBS_HEADROOM"]
+__all__ = [
+    "DIPCEnv",
+    "DIPCVectorEnv",
+    "Randomization",
+    "Uniform",
+    "Normal",
+    "ENV_ID",
+    "MAX_EPISODE_STEPS",
+    "DEFAULT_REWARD_WEIGHTS",
+    "OBS_HEADROOM",
+]
 
 #: The registered id.
 ENV_ID = "dipc/DIPC-v0"
@@ -30,4 +45,9 @@ ENV_ID = "dipc/DIPC-v0"
 MAX_EPISODE_STEPS = 1000
 
 if ENV_ID not in gymnasium.registry:
-    gymnasium.register(id=ENV_ID, entry_point="dipc.gym.env:DIPCEnv", max_episode_steps=MAX_EPISODE_STEPS)
+    gymnasium.register(
+        id=ENV_ID,
+        entry_point="dipc.gym.env:DIPCEnv",
+        vector_entry_point="dipc.gym.vector:DIPCVectorEnv",
+        max_episode_steps=MAX_EPISODE_STEPS,
+    )

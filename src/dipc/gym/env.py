@@ -1,19 +1,20 @@
 """``DIPCEnv``: the double inverted pendulum on a cart as a Gymnasium environment (``dipc/DIPC-v0``).
 
 One env step is one control period ``dt`` of :func:`dipc.simulate`: the force is held (zero-order
-hold) and the plant is integrated by ``substeps`` RK4 steps of the kernels, through the simulator
-itself (a one-period ``dipc.simulate(..., backend="numpy")`` call from the current state), so for
-the same controller, start and disturbance the env and ``dipc.simulate`` give the same trajectory
-bit for bit.  With a non-ideal :class:`dipc.Realism` the sensor and actuator carry state from one
-period to the next, so the env keeps simulate's :class:`dipc.loop.RealismLoop` for the episode
-and steps it with the same kernels in the same order (also bit for bit, tested).  See ``docs/animation-gym-interop.md`` for the tables of the observation, the action
-and the reward.
+hold) and the plant is integrated by ``substeps`` RK4 steps of the kernels, through the numpy loop's
+own period (:func:`dipc.loop.advance`), so for the same controller, start and disturbance the env
+and ``dipc.simulate(..., backend="numpy")`` give the same trajectory bit for bit.  With a non-ideal
+:class:`dipc.Realism` the sensor and actuator carry state from one period to the next, so the env
+keeps simulate's :class:`dipc.loop.RealismLoop` for the episode and steps it with the same kernels
+in the same order (also bit for bit, tested).  The reward, the task's observation and the success
+test are :mod:`dipc.gym.rules`, which the vector env (:class:`dipc.gym.DIPCVectorEnv`) compiles.
+See ``docs/animation-gym-interop.md`` and ``docs/learning.md`` for the tables of the observation,
+the action and the reward.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from typing import Any
 
 import gymnasium
@@ -22,20 +23,16 @@ from gymnasium import spaces
 
 from .. import kernels
 from ..loop import RealismLoop, advance, applied_force
-from ..params import DIPCParams
-from ..simulate import simulate
-from ..tables import STATE_NAMES, Status
+from ..tables import Status
+from . import rules
+from .config import DEFAULT_REWARD_WEIGHTS, OBS_HEADROOM, draw_episode, env_config, observation_high
 
-__all__ = ["DIPCEnv", "DEFAULT_REWARD_WEIGHTS", "OBS_HEADROOM"]
-
-#: Reward weights (see :meth:`DIPCEnv.reward_terms`).
-DEFAULT_REWARD_WEIGHTS: dict[str, float] = {"alive": 1.0, "angle": 1.0, "position": 0.1, "effort": 0.01}
-#: Bounds of the observation box besides the cart position: |x0_dot| [m/s], |phi| [rad], |phi_dot| [rad/s].
-OBS_HEADROOM: dict[str, float] = {"x0_dot": 20.0, "phi": math.pi, "phi_dot": 100.0}
+__all__ = ["DIPCEnv", "DEFAULT_REWARD_WEIGHTS", "OBS_HEADROOM", "check_action"]
 
 
 class DIPCEnv(gymnasium.Env):
-    """The DIPC balancing task: keep both links upright with the cart on the track.
+    """The DIPC as a Gymnasium env: keep both links upright (``balance``) or bring them up from
+    hanging (``swingup``), with the cart on the track.
 
     Parameters
     ----------
@@ -57,126 +54,130 @@ class DIPCEnv(gymnasium.Env):
         ``episode_steps`` steps by :func:`dipc.disturbances.make_disturbance` with
         ``disturbance_params`` and the episode's seed (the ``reset`` seed, else one drawn from
         ``np_random``).
+    disturbance_params : dict, optional
+        Parameters of a named disturbance.
+    episode_steps : int
+        Length of an episode's generated signals (a named disturbance; the realism loop's
+        horizon, against which its delay is checked), default 1000 = the registered time limit.
     initial_state : array_like (6,), optional
-        Centre of the random start (default upright at the origin).
+        Centre of the random start (default upright at the origin for ``balance``,
+        :data:`dipc.tasks.HANGING_X0` for ``swingup``).
     init_noise : float
         Half-width of the uniform start perturbation of every state component (default 0.05).
     reward_weights : dict, optional
         Overrides of :data:`DEFAULT_REWARD_WEIGHTS`.
-    episode_steps : int
-        Length of an episode's generated signals (a named disturbance; the realism loop's
-        horizon, against which its delay is checked), default 1000 = the registered time limit.
     realism : dipc.Realism or None
         Actuator lag and slew limit, measurement delay, sensor noise, quantisation and velocity
         estimation, as in :func:`dipc.simulate` (the noise seeded by the episode's seed).  With a
         sensor effect the observation is the *measurement* (what a controller would see); the
         true state is in ``info["state"]`` and drives the reward and the termination.
+    task : {"balance", "swingup"}
+        The task (:mod:`dipc.gym.rules`: its termination, reward and observation).
+    randomization : dipc.gym.Randomization or None
+        What is drawn anew each episode (plant, realism, start); the draw is in the ``reset``
+        info as ``info["randomization"]``.
     render_mode : {None, "rgb_array", "human"}
+        How :meth:`render` draws.
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 100}
 
-    def __init__(
-        self,
-        params: DIPCParams | None = None,
-        *,
-        dt: float = 0.01,
-        substeps: int = 10,
-        max_force: float = 32.0,
-        track_limit: float | None = 1.0,
-        disturbance: None | str | Callable[[float], float] | np.ndarray = None,
-        disturbance_params: dict[str, float] | None = None,
-        episode_steps: int = 1000,
-        initial_state=None,
-        init_noise: float = 0.05,
-        reward_weights: dict[str, float] | None = None,
-        realism=None,
-        render_mode: str | None = None,
-    ) -> None:
+    def __init__(self, params=None, *, render_mode: str | None = None, **settings: Any) -> None:
         super().__init__()
-        self.params = DIPCParams() if params is None else params
-        if not isinstance(self.params, DIPCParams):
-            raise ValueError(f"params must be a DIPCParams, got {type(self.params).__name__}")
-        self.realism = _check_realism(realism)
-        for name, v in (("dt", dt), ("max_force", max_force)):
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be a positive finite number, got {v!r}")
-        if not (isinstance(init_noise, (int, float)) and math.isfinite(init_noise) and init_noise >= 0):
-            raise ValueError(f"init_noise must be a non-negative finite number, got {init_noise!r}")
-        if not (isinstance(substeps, int) and substeps >= 1):
-            raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
-        if track_limit is not None and not (math.isfinite(track_limit) and track_limit > 0):
-            raise ValueError(f"track_limit must be a positive finite number or None, got {track_limit!r}")
+        cfg = env_config(params, **settings)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
-        self.dt, self.substeps = float(dt), int(substeps)
-        self.max_force, self.track_limit = float(max_force), track_limit
-        self.init_noise = float(init_noise)
-        self.initial_state = np.zeros(6) if initial_state is None else np.array(initial_state, dtype=np.float64)
-        if self.initial_state.shape != (6,) or not np.all(np.isfinite(self.initial_state)):
-            raise ValueError(f"initial_state must be 6 finite numbers in the order {STATE_NAMES}")
-        self.weights = {**DEFAULT_REWARD_WEIGHTS, **(reward_weights or {})}
-        unknown = sorted(set(self.weights) - set(DEFAULT_REWARD_WEIGHTS))
-        if unknown:
-            raise ValueError(
-                f"reward_weights: unknown term(s) {', '.join(unknown)}; valid: {', '.join(DEFAULT_REWARD_WEIGHTS)}"
-            )
-        self._disturbance_spec = _check_disturbance(disturbance, disturbance_params, episode_steps)
-        self._episode_steps = episode_steps
-        self.realism.delay_periods(self.dt, episode_steps)  # a whole number of env steps
+        self.config = cfg
+        self.params, self.realism, self.task = cfg.params, cfg.realism, cfg.task
+        self.dt, self.substeps = cfg.dt, cfg.substeps
+        self.max_force, self.track_limit = cfg.max_force, cfg.track_limit
+        self.init_noise, self.initial_state, self.weights = cfg.init_noise, cfg.initial_state, cfg.weights
         self.metadata = {**type(self).metadata, "render_fps": _fps(self.dt)}
         self.render_mode = render_mode
-
+        self._task = rules.TASK_CODES[cfg.task]
         self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float64)
-        x_bound = np.inf if track_limit is None else 1.5 * track_limit
-        h = OBS_HEADROOM
-        high = np.array([x_bound, h["x0_dot"], h["phi"], h["phi_dot"], h["phi"], h["phi_dot"]])
+        high = observation_high(cfg.track_limit)
         self.observation_space = spaces.Box(-high, high, dtype=np.float64)
+        self._high = tuple(float(v) for v in high)
 
         self.state = self.initial_state.copy()
+        self.plant = self.params
         self.steps = 0
         self.force = 0.0
         self._d = np.zeros(0)
+        self._P, self._F = self.params.as_array(), None
         self._loop = None
         self._scene = None
         self._window = None
 
     # ---- the Gymnasium API ----
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Start an episode.
+
+        Parameters
+        ----------
+        seed : int, optional
+            Seeds ``np_random`` (the start, the episode's seed, the randomisation's draws).
+        options : dict, optional
+            ``{"state": x0}``: start exactly at ``x0`` (6 numbers) instead of a random start.
+
+        Returns
+        -------
+        observation : numpy.ndarray
+            The first observation.
+        info : dict
+            ``t``, ``seed`` (the episode's), ``state`` (the true state) and ``randomization``
+            (the drawn values by name, empty without randomisation).
+        """
         super().reset(seed=seed)
         options = options or {}
         unknown = sorted(set(options) - {"state"})
         if unknown:
             raise ValueError(f"reset options: unknown key(s) {', '.join(unknown)}; valid: state")
-        if "state" in options:
-            x = np.array(options["state"], dtype=np.float64)
-            if x.shape != (6,) or not np.all(np.isfinite(x)):
-                raise ValueError(f"reset options['state'] must be 6 finite numbers in the order {STATE_NAMES}")
-        else:
-            x = self.initial_state + self.np_random.uniform(-self.init_noise, self.init_noise, 6)
-        self.state, self.steps, self.force = x, 0, 0.0
-        episode_seed = seed if seed is not None else int(self.np_random.integers(2**31 - 1))
-        self._d = self._episode_disturbance(episode_seed)
+        ep = draw_episode(self.config, self.np_random, seed, options.get("state"))
+        self.state, self.steps, self.force, self._d = ep.x, 0, 0.0, ep.disturbance
+        self.plant = ep.params
+        self._P = ep.params.as_array()
+        self._F = ep.params.friction() if ep.params.has_friction else None
         self._loop = None
-        if not self.realism.is_ideal:  # the sensor and actuator state of dipc.simulate's loop
-            self._loop = RealismLoop(self.realism, x, self._episode_steps, self.dt, self.substeps, episode_seed)
+        if not ep.realism.is_ideal:  # the sensor and actuator state of dipc.simulate's loop
+            cfg = self.config
+            self._loop = RealismLoop(ep.realism, ep.x, cfg.episode_steps, self.dt, self.substeps, ep.seed)
         if self.render_mode == "human":
             self._show()
-        return self._observe(), {"t": 0.0, "seed": episode_seed, "state": self.state.copy()}
+        info = {"t": 0.0, "seed": ep.seed, "state": self.state.copy(), "randomization": dict(ep.values)}
+        return self._observe(), info
 
     def step(self, action):
-        a = float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
-        if not math.isfinite(a):
-            raise ValueError(f"action must be finite, got {action!r}")
-        a = min(max(a, -1.0), 1.0)
+        """Advance one control period with the force ``max_force * clip(action, -1, 1)``.
+
+        Parameters
+        ----------
+        action : array_like
+            One finite number (shape ``(1,)`` or a scalar).
+
+        Returns
+        -------
+        observation : numpy.ndarray
+            The state, or with a sensor effect the measurement, after the period.
+        reward : float
+            The sum of ``info["reward_terms"]`` (:func:`dipc.gym.rules.reward_terms`).
+        terminated : bool
+            The task's failure check (:func:`dipc.kernels.failure_code`).
+        truncated : bool
+            Always False here (the registered ``TimeLimit`` truncates).
+        info : dict
+            ``t``, ``state``, ``force``, ``disturbance``, ``applied_force``, ``status``, ``reason``,
+            ``reward_terms`` and ``is_success`` (:func:`dipc.gym.rules.success`).
+        """
+        a = check_action(action)
         self.force = a * self.max_force
         d = self._disturbance_at(self.steps)
-        if self._loop is not None:
-            applied = self._advance_realism(self.force, d)
-        else:
-            applied = self._advance(self.force, d)
+        applied = applied_force(self.force, d, self._loop)
+        h = self.dt / self.substeps
+        self.state = advance(self.state, self.force, d, self._P, self._F, h, self.substeps, self.steps, self._loop)
         self.steps += 1
-        status = Status(kernels.failure_code(self.state, -1.0 if self.track_limit is None else self.track_limit))
+        status = Status(kernels.failure_code(self.state, self.config.track, self.config.fall_angle))
         terminated = status != Status.OK
         terms = self.reward_terms(self.state, a, terminated)
         info = {
@@ -188,60 +189,27 @@ class DIPCEnv(gymnasium.Env):
             "status": status.label,
             "reason": status.reason,
             "reward_terms": terms,
+            "is_success": bool(rules.success(self.state)),
         }
         if self.render_mode == "human":
             self._show()
-        return self._observe(), float(sum(terms.values())), terminated, False, info
-
-    def _advance(self, force: float, d: float) -> float:
-        """One control period of :func:`dipc.simulate` itself from the current state; the applied force."""
-        run = simulate(
-            _Hold(force),
-            self.state,
-            params=self.params,
-            t_final=self.dt,
-            dt=self.dt,
-            substeps=self.substeps,
-            disturbance=np.array([d]),
-            track_limit=self.track_limit,
-            backend="numpy",
-        )
-        self.state = np.array(run.x[-1])
-        return force + d
-
-    def _advance_realism(self, force: float, d: float) -> float:
-        """One control period with the actuator of :class:`dipc.loop.RealismLoop`, as the loop of
-        ``dipc.simulate(..., realism=...)`` runs it (:func:`dipc.loop.applied_force`,
-        :func:`dipc.loop.advance`); the applied force."""
-        P = self.params.as_array()
-        F = self.params.friction() if self.params.has_friction else None
-        applied = applied_force(force, d, self._loop)
-        self.state = advance(self.state, force, d, P, F, self.dt / self.substeps, self.substeps, self.steps, self._loop)
-        return applied
+        alive, angle, position, effort = terms.values()
+        return self._observe(), float(alive + angle + position + effort), terminated, False, info
 
     def _observe(self) -> np.ndarray:
-        """What the agent sees: the state, or with sensor effects the measurement of this sample."""
-        if self._loop is None or not self._loop.sens:
-            return self.state.copy()
-        return np.asarray(self._loop.observe(self.steps, self.state), dtype=np.float64).copy()
+        """What the agent sees: the state, or with sensor effects the measurement of this sample,
+        as the task observes it (:func:`dipc.gym.rules.observed`)."""
+        y = self.state if self._loop is None or not self._loop.sens else self._loop.observe(self.steps, self.state)
+        return np.array(rules.observed(tuple(float(v) for v in y), self._task), dtype=np.float64)
 
     def reward_terms(self, x: np.ndarray, action: float, terminated: bool) -> dict[str, float]:
-        """The reward's terms; the reward is their sum.
-
-        ``alive = w_alive`` on every step that does not end the episode (0 on the terminal
-        step), ``angle = -w_angle (phi1^2 + phi2^2)``, ``position = -w_position (x0 / track)^2``
-        (``x0^2`` without a track), ``effort = -w_effort action^2``; the state is taken inside the
-        observation box (a non-finite state counts as its bounds).
-        """
-        w = self.weights
-        xb = np.clip(np.nan_to_num(x, nan=np.inf), self.observation_space.low, self.observation_space.high)
-        x0 = xb[0] if self.track_limit is None else xb[0] / self.track_limit
-        return {
-            "alive": 0.0 if terminated else w["alive"],
-            "angle": -w["angle"] * float(xb[2] ** 2 + xb[4] ** 2),
-            "position": -w["position"] * float(x0**2),
-            "effort": -w["effort"] * action**2,
-        }
+        """The reward's terms ``alive``, ``angle``, ``position``, ``effort`` of the task
+        (:func:`dipc.gym.rules.reward_terms`); the reward is their sum."""
+        t = rules.reward_terms(
+            tuple(float(v) for v in x), float(action), terminated, self._task, self.config.weight_tuple,
+            self.config.track, self._high,
+        )  # fmt: skip
+        return dict(zip(("alive", "angle", "position", "effort"), (float(v) for v in t), strict=True))
 
     def render(self):
         if self.render_mode == "rgb_array":
@@ -261,16 +229,8 @@ class DIPCEnv(gymnasium.Env):
             self._window = None
 
     # ---- internals ----
-    def _episode_disturbance(self, seed: int) -> np.ndarray:
-        kind, value, extra, steps = self._disturbance_spec
-        if kind == "name":
-            from ..disturbances import make_disturbance
-
-            return make_disturbance(value, steps * self.dt, self.dt, seed=seed, **extra)
-        return value if kind == "array" else np.zeros(0)
-
     def _disturbance_at(self, k: int) -> float:
-        kind, value, _, _ = self._disturbance_spec
+        kind, value, _, _ = self.config.disturbance
         if kind == "callable":
             d = float(value(k * self.dt))
             if not math.isfinite(d):
@@ -282,10 +242,10 @@ class DIPCEnv(gymnasium.Env):
         from ..animation import CART_WIDTH, Scene
 
         if self._scene is None:
-            reach = self.params.L1 + self.params.L2 + CART_WIDTH / 2
+            reach = self.plant.L1 + self.plant.L2 + CART_WIDTH / 2
             half = (1.03 * self.track_limit if self.track_limit is not None else 1.0) + reach
             self._scene = Scene(
-                [self.params],
+                [self.plant],
                 ["dipc/DIPC-v0"],
                 x_range=(-half, half),
                 track_limits=[self.track_limit],
@@ -309,49 +269,20 @@ class DIPCEnv(gymnasium.Env):
         self._window[0].canvas.flush_events()
 
 
-class _Hold:
-    """The env's held force as a controller of :func:`dipc.simulate`."""
-
-    name = "env_action"
-
-    def __init__(self, force: float) -> None:
-        self.force = force
-
-    def __call__(self, t: float, x) -> float:
-        return self.force
-
-
-def _check_realism(realism):
-    from ..realism import Realism
-
-    if realism is None:
-        return Realism()
-    if not isinstance(realism, Realism):
-        raise ValueError(f"realism must be a dipc.Realism or None, got {type(realism).__name__}")
-    return realism
+def check_action(action) -> float:
+    """The action of a single env as a float clipped to ``[-1, 1]``; ``ValueError`` naming ``action``
+    unless it is one finite real number."""
+    a = np.asarray(action)
+    if a.dtype.kind not in "fiu":
+        raise ValueError(f"action must be real numbers (a float or integer dtype), got dtype {a.dtype}")
+    if a.size != 1:
+        raise ValueError(f"action must hold one number, got shape {a.shape}")
+    v = float(a.reshape(-1)[0])
+    if not math.isfinite(v):
+        raise ValueError(f"action must be finite, got {v!r}")
+    return min(max(v, -1.0), 1.0)
 
 
 def _fps(dt: float) -> int | float:
     fps = 1.0 / dt
     return int(round(fps)) if abs(fps - round(fps)) < 1e-9 else fps
-
-
-def _check_disturbance(disturbance, params, steps):
-    from ..disturbances import DISTURBANCES
-
-    if not (isinstance(steps, int) and steps >= 1):
-        raise ValueError(f"episode_steps must be an integer >= 1, got {steps!r}")
-    if params is not None and not isinstance(disturbance, str):
-        raise ValueError("disturbance_params needs a disturbance name")
-    if disturbance is None:
-        return ("none", None, {}, steps)
-    if isinstance(disturbance, str):
-        if disturbance not in DISTURBANCES:
-            raise ValueError(f"unknown disturbance {disturbance!r}; choose from {', '.join(DISTURBANCES)}")
-        return ("name", disturbance, dict(params or {}), steps)
-    if callable(disturbance):
-        return ("callable", disturbance, {}, steps)
-    d = np.asarray(disturbance, dtype=np.float64).reshape(-1)
-    if not np.all(np.isfinite(d)):
-        raise ValueError("disturbance must be finite at every sample")
-    return ("array", d, {}, steps)

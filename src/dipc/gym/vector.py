@@ -1,0 +1,235 @@
+"""``DIPCVectorEnv``: N copies of :class:`dipc.gym.DIPCEnv` stepped in one compiled call.
+
+``gymnasium.make_vec("dipc/DIPC-v0", num_envs=N, vectorization_mode="vector_entry_point")`` builds
+it (the registered ``vector_entry_point``).  Each env is the single env: the same settings, the
+same draws from its own ``np_random`` at each reset (seeded ``seed + i`` by ``reset(seed=seed)``, as
+Gymnasium's ``SyncVectorEnv`` seeds its envs), and the period of :mod:`dipc.gym.vector_step`, which
+compiles the kernels the single env steps with; env ``i`` gives the trajectory, rewards and flags
+of a single env with the same seed and actions, bit for bit (``tests/test_gym_vector.py``).
+Autoreset is Gymnasium's ``NEXT_STEP``: the step after an episode ends resets that env, ignores its
+action and returns its first observation with reward 0 and both flags False.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from .. import kernels
+from ..tables import Status
+from . import rules
+from .config import draw_episode, env_config, observation_high
+from .vector_step import reset_envs, step_envs
+
+__all__ = ["DIPCVectorEnv", "check_actions"]
+
+_LABELS = np.array([Status(c).label for c in range(4)])
+_REASONS = np.array([Status(c).reason for c in range(4)])
+_TERMS = ("alive", "angle", "position", "effort")
+
+
+class DIPCVectorEnv(VectorEnv):
+    """``num_envs`` DIPC envs with one compiled step (Gymnasium's ``VectorEnv``, ``NEXT_STEP`` autoreset).
+
+    Parameters
+    ----------
+    num_envs : int
+        The number of envs, ``>= 1``.
+    max_episode_steps : int
+        Truncation after this many steps of an episode (``gymnasium.make_vec`` passes the registered
+        1000), as the single env's ``TimeLimit``.
+    **settings
+        The keyword arguments of :class:`dipc.gym.DIPCEnv` (``params``, ``dt``, ``task``,
+        ``realism``, ``randomization``, ...), the same for every env, except a callable
+        ``disturbance`` (it cannot run inside the compiled step; an array or a name can) and a
+        ``render_mode``; each is refused with a ``ValueError``.
+
+    Notes
+    -----
+    ``step`` takes an array of ``num_envs`` finite actions (shape ``(num_envs, 1)`` or
+    ``(num_envs,)``); anything else is a ``ValueError`` naming ``actions`` before the compiled call.
+    ``infos`` is a dict of arrays, each with its boolean ``_key`` mask: ``t`` and ``state`` for
+    every env, the step keys of :meth:`dipc.gym.DIPCEnv.step` for the envs stepped, ``seed`` and
+    ``randomization`` for the envs reset.
+    """
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 1, max_episode_steps: int = 1000, render_mode=None, **settings: Any) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        if isinstance(max_episode_steps, bool) or not isinstance(max_episode_steps, int) or max_episode_steps < 1:
+            raise ValueError(f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}")
+        if render_mode is not None:
+            raise ValueError(f"render_mode: the vector env does not render, got {render_mode!r}")
+        cfg = env_config(settings.pop("params", None), **settings)
+        if cfg.disturbance[0] == "callable":
+            raise ValueError("disturbance: a callable cannot run in the compiled vector step; give an array or a name")
+        self.config, self.num_envs, self.max_episode_steps = cfg, int(num_envs), max_episode_steps
+        self.render_mode = None
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float64)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        high = observation_high(cfg.track_limit)
+        self.single_observation_space = spaces.Box(-high, high, dtype=np.float64)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self._high = tuple(float(v) for v in high)
+        self._static = (cfg.dt, cfg.substeps, cfg.max_force, cfg.track, cfg.fall_angle, rules.TASK_CODES[cfg.task])
+        self._allocate()
+
+    def _allocate(self) -> None:
+        n, cfg = self.num_envs, self.config
+        nbuf = max(cfg.realism.delay_periods(cfg.dt), cfg.randomization.max_delay) + 1
+        kind, value, _, steps = cfg.disturbance
+        dlen = {"name": steps, "array": 0 if value is None else np.size(value)}.get(kind, 0)
+        self._X, self._U, self._K = np.zeros((n, 6)), np.zeros(n), np.zeros(n, dtype=np.int64)
+        self._MEM, self._BUF, self._SSEED = np.zeros((n, 6)), np.zeros((n, nbuf, 6)), np.zeros(n, dtype=np.uint64)
+        self._P = np.tile(cfg.params.as_array(), (n, 1))
+        self._F = np.tile(np.array(cfg.params.friction()), (n, 1))
+        self._rp0 = np.zeros(kernels.RL_LEN) if cfg.realism.is_ideal else self._packed(cfg.realism)
+        self._RP = np.tile(self._rp0, (n, 1))
+        self._D = np.zeros((n, dlen))
+        if kind == "array":
+            self._D[:] = value
+        self._DLEN = np.full(n, dlen, dtype=np.int64)
+        self._done = np.zeros(n, dtype=bool)
+        self._rngs: list[np.random.Generator | None] = [None] * n
+        self._started = False
+
+    def _packed(self, realism) -> np.ndarray:
+        cfg = self.config
+        return np.zeros(kernels.RL_LEN) if realism.is_ideal else realism.packed(cfg.dt, cfg.substeps, cfg.episode_steps)
+
+    # ---- the Gymnasium API ----
+    def reset(self, *, seed: int | list | None = None, options: dict[str, Any] | None = None):
+        """Start an episode in every env: ``seed`` an int (env ``i`` seeded ``seed + i``), a list of
+        ``num_envs`` ints or ``None``s, or ``None``; ``options={"state": x0}`` starts every env at
+        ``x0`` (6 numbers, or ``(num_envs, 6)``).  Returns the observations and the infos."""
+        super().reset(seed=seed if isinstance(seed, int) else None)
+        n = self.num_envs
+        seeds = [seed + i for i in range(n)] if isinstance(seed, int) else [None] * n if seed is None else list(seed)
+        if len(seeds) != n:
+            raise ValueError(f"seed: a list of seeds must have num_envs = {n} entries, got {len(seeds)}")
+        options = options or {}
+        unknown = sorted(set(options) - {"state"})
+        if unknown:
+            raise ValueError(f"reset options: unknown key(s) {', '.join(unknown)}; valid: state")
+        states = options.get("state")
+        if states is not None:
+            states = np.broadcast_to(np.asarray(states, dtype=np.float64), (n, 6)) if np.ndim(states) <= 2 else states
+        for i, s in enumerate(seeds):
+            if s is not None or self._rngs[i] is None:
+                self._rngs[i], _ = seeding.np_random(s)
+        self._done[:] = False
+        self._started = True
+        out = np.zeros((n, 6))
+        reset = self._reset_some(np.arange(n), out, seeds, states)
+        every = reset["mask"]
+        infos = {"t": np.zeros(n), "_t": every, "state": self._X.copy(), "_state": every}
+        self._add_reset(infos, reset)
+        return out, infos
+
+    def step(self, actions):
+        """One period of every env (``NEXT_STEP`` autoreset: an env whose episode ended on the last
+        step is reset instead).  Returns ``(observations, rewards, terminations, truncations,
+        infos)``, arrays of ``num_envs`` rows."""
+        if not self._started:
+            raise RuntimeError("call reset before step")
+        a = check_actions(actions, self.num_envs)
+        n = self.num_envs
+        skip = self._done.copy()
+        out = np.zeros((n, 16))
+        codes = np.zeros(n, dtype=np.int64)
+        succ = np.zeros(n, dtype=bool)
+        ids = np.flatnonzero(skip)
+        reset_info = self._reset_some(ids, out, [None] * ids.size, None) if ids.size else None
+        step_envs(
+            skip, a, self._X, self._U, self._K, self._MEM, self._BUF, self._SSEED, self._P, self._F, self._RP,
+            self._D, self._DLEN, (*self._static, self.max_episode_steps), self.config.weight_tuple, self._high,
+            out, codes, succ,
+        )  # fmt: skip
+        obs = out[:, :6].copy()
+        terminated, truncated = out[:, 7] != 0.0, out[:, 8] != 0.0
+        self._done = terminated | truncated
+        return obs, out[:, 6].copy(), terminated, truncated, self._step_infos(~skip, out, codes, succ, reset_info)
+
+    # ---- internals ----
+    def _reset_some(self, ids: np.ndarray, out: np.ndarray, seeds: list, states) -> dict:
+        """Draw and start the episodes of envs ``ids`` (their observations into ``out``); their infos."""
+        cfg, m = self.config, ids.size
+        X0 = np.empty((m, 6))
+        ep_seeds = np.empty(m, dtype=np.uint64)
+        values: dict[str, np.ndarray] = {}
+        for j, i in enumerate(ids):
+            ep = draw_episode(cfg, self._rngs[i], seeds[j], None if states is None else states[i])
+            X0[j] = ep.x
+            ep_seeds[j] = ep.seed
+            if ep.values or cfg.disturbance[0] == "name":
+                self._episode_arrays(i, ep)
+                for name, v in ep.values.items():
+                    values.setdefault(name, np.zeros(self.num_envs))[i] = v
+        reset_envs(ids, X0, ep_seeds, self._X, self._U, self._K, self._MEM, self._BUF, self._SSEED, self._RP,
+                   cfg.dt, self._static[5], out)  # fmt: skip
+        mask = np.zeros(self.num_envs, dtype=bool)
+        mask[ids] = True
+        seed_arr = np.zeros(self.num_envs, dtype=np.int64)
+        seed_arr[ids] = ep_seeds.astype(np.int64)
+        rand = {**values, **{f"_{k}": mask for k in values}}
+        return {"mask": mask, "seed": seed_arr, "randomization": rand}
+
+    def _episode_arrays(self, i: int, ep) -> None:
+        """Env ``i``'s rows of the plant, the realism and the disturbance for the episode ``ep``."""
+        self._P[i] = ep.params.as_array()
+        self._F[i] = ep.params.friction()
+        self._RP[i] = self._rp0 if ep.realism is self.config.realism else self._packed(ep.realism)
+        if self.config.disturbance[0] == "name":
+            d = ep.disturbance[: self._D.shape[1]]
+            self._D[i, : d.size] = d
+            self._DLEN[i] = d.size
+
+    def _step_infos(self, stepped, out, codes, succ, reset) -> dict:
+        n = self.num_envs
+        every = np.ones(n, dtype=bool)
+        state = self._X.copy()
+        t = self._K * self.config.dt
+        infos: dict[str, Any] = {"t": t, "_t": every, "state": state, "_state": every}
+        for key, col in (("force", 13), ("disturbance", 14), ("applied_force", 15)):
+            infos[key], infos[f"_{key}"] = out[:, col].copy(), stepped
+        infos["status"], infos["_status"] = _LABELS[codes], stepped
+        infos["reason"], infos["_reason"] = _REASONS[codes], stepped
+        terms = {name: out[:, 9 + j].copy() for j, name in enumerate(_TERMS)}
+        infos["reward_terms"] = {**terms, **{f"_{name}": stepped for name in _TERMS}}
+        infos["_reward_terms"] = stepped
+        infos["is_success"], infos["_is_success"] = succ, stepped
+        if reset is not None:
+            self._add_reset(infos, reset)
+        return infos
+
+    @staticmethod
+    def _add_reset(infos: dict, reset: dict) -> None:
+        mask = reset["mask"]
+        infos["seed"], infos["_seed"] = reset["seed"], mask
+        infos["randomization"], infos["_randomization"] = reset["randomization"], mask
+
+    def close_extras(self, **kwargs: Any) -> None:
+        """Nothing to release (no windows, no processes)."""
+
+
+def check_actions(actions, num_envs: int) -> np.ndarray:
+    """The actions of ``num_envs`` envs as a float64 array of shape ``(num_envs,)``; ``ValueError``
+    naming ``actions`` on a wrong shape, a non-real dtype or a non-finite entry."""
+    a = np.asarray(actions)
+    if a.dtype.kind not in "fiu":
+        raise ValueError(f"actions must be real numbers (a float or integer dtype), got dtype {a.dtype}")
+    if a.shape not in ((num_envs, 1), (num_envs,)):
+        raise ValueError(f"actions must have shape ({num_envs}, 1) or ({num_envs},), got {a.shape}")
+    a = np.ascontiguousarray(a.reshape(num_envs), dtype=np.float64)
+    bad = ~np.isfinite(a)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"actions must be finite, got {a[i]!r} for env {i}")
+    return a
