@@ -166,7 +166,7 @@ def args(p, real, stage=False, measured=True):
     ys = np.empty((N + 2, 6)) if sensed else np.empty((0, 6))
     head = (cp, np.asarray(paper_x0(), dtype=float), p.as_array(), F, rp, kernels.quantizing(rp), N, DT, 1)
     tail = (np.zeros(3), 1, np.empty((N + 2, 6)), np.empty(N + 2), np.empty(N + 2), ys, np.empty(0))
-    return head + (np.zeros(N), np.empty(0), np.uint64(1), -1.0, -1.0) + tail
+    return head + (np.zeros(N), np.empty(0), np.uint64(1), -1.0, -1.0, kernels.FALL_ANGLE) + tail
 
 
 cases = {

@@ -281,7 +281,7 @@ from dipc import engine
 law, cps = engine.controller_spec(dipc.DBSMC())
 x0 = np.array([0.0, 0.0, 0.26, 0.0, 0.1, 0.0])
 args = (0, 16, 16, cps[None, :], x0[None, :], dipc.DIPCParams().as_array()[None, :], 100, 1e-3, 1,
-        np.empty((1, 0)), np.empty((1, 0)), np.zeros(1, np.uint64), np.full(1, -1.0), np.full(1, -1.0),
+        np.empty((1, 0)), np.empty((1, 0)), np.zeros(1, np.uint64), np.full(1, -1.0), np.full(1, -1.0), 1.5707963267948966,
         np.full(3, 0.01), np.empty((16, engine.NSUMMARY)))
 if len(sys.argv) > 1:
     engine.cache.INLINE_THRESHOLD = int(sys.argv[1])

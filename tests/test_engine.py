@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import shutil
 import subprocess
@@ -75,10 +76,10 @@ def test_derivative_tuple_equals_state_derivative():
 
 
 def test_failure_codes():
-    assert engine.failure_code(np.zeros(6), -1.0) == 0
-    assert engine.failure_code(np.array([0, 0, 2.0, 0, 0, 0.0]), -1.0) == 1
-    assert engine.failure_code(np.array([2.0, 0, 0, 0, 0, 0.0]), 1.0) == 2
-    assert engine.failure_code(np.array([np.nan, 0, 0, 0, 0, 0.0]), -1.0) == 3
+    assert engine.failure_code(np.zeros(6), -1.0, math.pi / 2) == 0
+    assert engine.failure_code(np.array([0, 0, 2.0, 0, 0, 0.0]), -1.0, math.pi / 2) == 1
+    assert engine.failure_code(np.array([2.0, 0, 0, 0, 0, 0.0]), 1.0, math.pi / 2) == 2
+    assert engine.failure_code(np.array([np.nan, 0, 0, 0, 0, 0.0]), -1.0, math.pi / 2) == 3
 
 
 # ------------------------------------------------------------------ counter-based noise

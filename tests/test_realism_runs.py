@@ -4,6 +4,8 @@ same seed gives the same noise everywhere, and each effect does what docs/realis
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -50,7 +52,7 @@ def test_pipeline_with_every_effect_zero_is_the_ideal_run():
     xs, us, ucs, ys = np.empty((n + 1, 6)), np.empty(n + 1), np.empty(n + 1), np.empty((n + 1, 6))
     P = dipc.DIPCParams().as_array()
     args = (cp, X0, P, None, rp, None, n, 1e-3, 1, np.empty(0), np.empty(0), np.uint64(0), -1.0, -1.0)
-    engine.for_law(law, cp.size).single.run_one(*args, np.zeros(3), 1, xs, us, ucs, ys, np.empty(0))
+    engine.for_law(law, cp.size).single.run_one(*args, math.pi / 2, np.zeros(3), 1, xs, us, ucs, ys, np.empty(0))
     assert xs.tobytes() == ideal.x.tobytes() and us.tobytes() == ideal.u.tobytes()
     assert ys.tobytes() == xs.tobytes()
 

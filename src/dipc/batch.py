@@ -44,6 +44,7 @@ from .batch_result import BatchResult, collect
 from .batch_runs import BatchRuns, check_bands, gather_runs
 from .runargs import Note, check_count, check_horizon, check_storage
 from .tables import STATE_NAMES, STATUS_NAMES
+from .tasks import DEFAULT_TASK, check_task, fall_angle
 
 __all__ = [
     "simulate_batch",
@@ -67,6 +68,7 @@ def simulate_batch(
     disturbance=None,
     u_max=None,
     track_limit=None,
+    task: str = DEFAULT_TASK,
     seed: int | None = None,
     seeds=None,
     n_runs: int | None = None,
@@ -101,6 +103,8 @@ def simulate_batch(
         Additive actuator force (see the module docstring).
     u_max, track_limit : None, float or (N,) array
         As :func:`dipc.simulate`.
+    task : {"balance", "swingup"}
+        As :func:`dipc.simulate`, for every run of the batch (``settings["task"]``).
     seed : int, optional
         Base seed of the per-run noise seeds (:func:`derive_seeds`); required when any
         ``KernelDisturbance`` has ``noise_std > 0`` unless ``seeds`` is given.  The same meaning
@@ -153,6 +157,7 @@ def simulate_batch(
         controllers, x0s, params, disturbance, u_max, track_limit, seed, seeds, n_runs, n, realism, dt, substeps
     )
     runs.bands = check_bands(bands)
+    runs.task = check_task(task)
     summ, xs, us = _allocate(runs.N, n, decimate, summaries_only)
     chunk = max(1024, -(-runs.N // 100)) if chunk is None else check_count("chunk", chunk)
     _run_chunks(runs, n, dt, substeps, decimate, summ, xs, us, chunk, lanes, progress)
@@ -230,6 +235,7 @@ def _run_chunks(runs: BatchRuns, n, dt, substeps, decimate, summ, xs, us, chunk,
                 Fs=None if r.Fs is None else sl(r.Fs, lo, hi),
                 rps=None if r.rps is None else sl(r.rps, lo, hi),
                 fallback=fallback,
+                fall_angle=fall_angle(r.task),
             )
             if bar is not None:
                 bar.update(hi - lo)

@@ -70,13 +70,13 @@ def _row(a, i):
 
 
 def _one(args):
-    law, cp, x0, P, F, rp, n, dt, substeps, d, dp, seed, u_max, track_limit, bands = args
+    law, cp, x0, P, F, rp, n, dt, substeps, d, dp, seed, u_max, track_limit, (fall, bands) = args
     if dp.size:
         series = engine.disturbance_series(dp, int(seed), n, dt)
         d = series if d.size == 0 else d + series
     xs, us, ucs, code, k_last, _ = simulate_numpy(
         _Bound(law, cp), x0, _Plant(P, F), n, dt, substeps, d, None if u_max < 0 else u_max,
-        None if track_limit < 0 else track_limit, _Realism(rp), np.uint64(seed), 1,
+        None if track_limit < 0 else track_limit, _Realism(rp), np.uint64(seed), 1, fall,
     )  # fmt: skip
     summ = np.empty(engine.NSUMMARY)
     engine.summary_of_run(xs, us, code, k_last, dt, bands, summ)
@@ -91,15 +91,16 @@ def _job(i: int):
     return _one(_JOBS[i])
 
 
-def numpy_runs(law, count, per_run, n, dt, substeps, bands, dec, xs, us, summ, Fs, rps) -> None:
+def numpy_runs(law, count, per_run, n, dt, substeps, judge, dec, xs, us, summ, Fs, rps) -> None:
     """Runs ``0 .. count-1`` of ``law`` through the numpy loop: each run's summary into ``summ``
-    (and its trajectory, every ``dec``-th sample, into ``xs`` / ``us`` where they have samples)."""
+    (and its trajectory, every ``dec``-th sample, into ``xs`` / ``us`` where they have samples);
+    ``judge``: the fall angle and the settling bands (:func:`dipc.engine.run_batch`)."""
     cps, x0s, Ps, ds, dps, seeds, u_maxs, track_limits = per_run
     jobs = [
         (law, _row(cps, i), _row(x0s, i), _row(Ps, i), None if Fs is None else _row(Fs, i),
          None if rps is None else _row(rps, i), n, dt, substeps,
          _row(ds, i) if ds.shape[1] else np.empty(0), _row(dps, i) if dps.shape[1] else np.empty(0),
-         int(_row(seeds, i)), float(_row(u_maxs, i)), float(_row(track_limits, i)), bands)
+         int(_row(seeds, i)), float(_row(u_maxs, i)), float(_row(track_limits, i)), judge)
         for i in range(count)
     ]  # fmt: skip
     procs = min(os.cpu_count() or 1, count // MIN_RUNS_PER_PROCESS)

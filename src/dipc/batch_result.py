@@ -110,6 +110,7 @@ def collect(runs: BatchRuns, summ, xs, us, n, dt, substeps, decimate, u_max, tra
         "u_max": u_max if u_max is None or np.ndim(u_max) == 0 else "per-run",
         "track_limit": track_limit if track_limit is None or np.ndim(track_limit) == 0 else "per-run",
         "bands": runs.bands.tolist(),
+        "task": runs.task,
         "threads": threads(),
         "runs": runs.N,
         "lanes": int(lanes) if summaries_only else 1,

@@ -22,6 +22,7 @@ from .batch_inputs import (
 )
 from .runargs import check_count, check_seed
 from .tables import DEFAULT_BANDS, SIGNALS, STATE_NAMES
+from .tasks import DEFAULT_TASK
 
 __all__ = ["BatchRuns", "gather_runs", "common_n", "check_bands"]
 
@@ -46,6 +47,7 @@ class BatchRuns:
     rps: NDArray[np.float64] | None = None
     realism_record: Any = None
     bands: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
+    task: str = DEFAULT_TASK
 
 
 def gather_runs(

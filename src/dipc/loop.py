@@ -16,7 +16,7 @@ import numpy as np
 
 from . import kernels
 from .controllers.law import Law
-from .tables import Status
+from .tables import FALL_ANGLE, Status
 
 __all__ = ["rk4_step", "simulate_numpy", "RealismLoop", "applied_force", "advance"]
 
@@ -111,9 +111,9 @@ def _command(controller, t, y, trig) -> float:
     return float(controller(t, y.copy()))
 
 
-def _code(x, track_limit) -> int:
+def _code(x, track_limit, fall_angle) -> int:
     """:func:`dipc.kernels.failure_code`, shared with the engine."""
-    return kernels.failure_code(x, -1.0 if track_limit is None else track_limit)
+    return kernels.failure_code(x, -1.0 if track_limit is None else track_limit, fall_angle)
 
 
 def _row(k: int, every: int) -> int:
@@ -121,13 +121,17 @@ def _row(k: int, every: int) -> int:
     return k // every if k % every == 0 else k // every + 1
 
 
-def simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limit, realism=None, seed=0, record_every=1):
+def simulate_numpy(
+    controller, x, params, n, dt, substeps, d, u_max, track_limit, realism=None, seed=0, record_every=1,
+    fall_angle=FALL_ANGLE,
+):  # fmt: skip
     """The reference Python loop.
 
     ``d``: ``n`` disturbance samples, or none (length 0).  Returns ``(xs, us, ucs, code, k_last,
     ys)`` with one row per stored sample (every ``record_every``-th and the last,
     :func:`dipc.runargs.recorded_samples`), as :func:`dipc.engine.simulate_one`; ``ys``: the measured
-    states the controller saw, or ``None`` without a sensor effect.
+    states the controller saw, or ``None`` without a sensor effect.  ``fall_angle``: the fall check
+    [rad] (:func:`dipc.tasks.fall_angle`; ``inf``: none).
     """
     every = record_every
     P = params.as_array()
@@ -147,7 +151,7 @@ def simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limit
     def out(r, code, k):
         return xs[: r + 1], us[: r + 1], ucs[: r + 1], code, k, (None if ys is None else ys[: r + 1])
 
-    code = _code(x, track_limit)
+    code = _code(x, track_limit, fall_angle)
     if code:
         us[0] = ucs[0] = 0.0
         return out(0, code, 0)
@@ -169,7 +173,7 @@ def simulate_numpy(controller, x, params, n, dt, substeps, d, u_max, track_limit
             ucs[r] = uc
             return out(r, int(Status.DIVERGED), k + 1)
         x = advance(x, ucmd, dk, P, F, h, substeps, k, real)
-        code = _code(x, track_limit)
+        code = _code(x, track_limit, fall_angle)
         if code or (k + 1) % every == 0:
             xs[r] = x
         if code:

@@ -50,6 +50,7 @@ from .runargs import (
 )
 from .simresult import SimResult, controller_info
 from .tables import FALL_ANGLE, Status
+from .tasks import DEFAULT_TASK, check_task, fall_angle
 
 __all__ = [
     "SimResult",
@@ -145,6 +146,7 @@ def simulate(
     disturbance=None,
     u_max: float | None = None,
     track_limit: float | None = None,
+    task: str = DEFAULT_TASK,
     seed: int | None = None,
     record_every: int = 1,
     backend: str = "auto",
@@ -175,6 +177,10 @@ def simulate(
         Actuator saturation ``|u_cmd| <= u_max`` [N] before the disturbance is added.
     track_limit : float, optional
         The run ``fell`` (reason ``left_track``) when ``|x0|`` exceeds it [m].
+    task : {"balance", "swingup"}
+        How the run is judged (:mod:`dipc.tasks`): ``"balance"`` (default) fails when a pendulum
+        passes pi/2 from upright; ``"swingup"`` has no fall check (the track limit and the
+        divergence check stay).  Recorded in ``settings["task"]``.
     seed : int, optional
         The run's 64-bit noise seed, what ``seeds[i]`` is for run ``i`` of
         :func:`dipc.simulate_batch` (whose ``seed=S`` derives ``seeds = derive_seeds(S, N)``):
@@ -219,6 +225,7 @@ def simulate(
     record_every = check_count("record_every", record_every)
     u_max = check_limit("u_max", u_max)
     track_limit = check_limit("track_limit", track_limit)
+    fall = fall_angle(check_task(task))
     seed = check_seed(seed)
     backend = check_backend(backend, method)
     if isinstance(controller, Law):
@@ -241,10 +248,11 @@ def simulate(
     run = engine.simulate_one if compiled else simulate_numpy
     noise_seed = 0 if seed is None else seed
     xs, us, ucs, code, k_last, ys = run(
-        controller, x, params, n, dt, substeps, d, u_max, track_limit, realism, noise_seed, record_every
-    )
+        controller, x, params, n, dt, substeps, d, u_max, track_limit, realism, noise_seed, record_every,
+        fall_angle=fall,
+    )  # fmt: skip
     res = _result(controller, params, n, dt, substeps, u_max, track_limit, seed, record_every, compiled,
-                  xs, us, ucs, code, k_last)  # fmt: skip
+                  xs, us, ucs, code, k_last, task)  # fmt: skip
     changes = {}
     if ys is not None:
         changes["y"] = ys
@@ -253,7 +261,9 @@ def simulate(
     return dataclasses.replace(res, **changes) if changes else res
 
 
-def _result(controller, params, n, dt, substeps, u_max, track_limit, seed, every, compiled, xs, us, ucs, code, k_last):
+def _result(
+    controller, params, n, dt, substeps, u_max, track_limit, seed, every, compiled, xs, us, ucs, code, k_last, task
+):  # fmt: skip
     status = Status(code)
     m = recorded_samples(k_last, every)
     name, cparams = controller_info(controller)
@@ -265,6 +275,7 @@ def _result(controller, params, n, dt, substeps, u_max, track_limit, seed, every
         "t_final": float(n * dt),
         "u_max": u_max,
         "track_limit": track_limit,
+        "task": task,
         "record_every": int(every),
     }
     return SimResult(
@@ -294,6 +305,7 @@ def simulate_reference(
     disturbance=None,
     u_max: float | None = None,
     track_limit: float | None = None,
+    task: str = DEFAULT_TASK,
     seed: int | None = None,
     rtol: float = 1e-12,
     atol: float = 1e-12,
@@ -316,12 +328,13 @@ def simulate_reference(
     n = check_horizon(t_final, dt)
     u_max = check_limit("u_max", u_max)
     track_limit = check_limit("track_limit", track_limit)
+    fall = fall_angle(check_task(task))
     seed = check_seed(seed)
     check_storage((n + 2) * _FLOATS_PER_SAMPLE + n, "shorten t_final")
     d = sample_disturbance(disturbance, np.arange(n) * dt, seed, dt)
     xs, us, ucs = np.empty((n + 2, 6)), np.empty(n + 2), np.empty(n + 2)
     xs[0] = x
-    code, k_last = kernels.failure_code(x, -1.0 if track_limit is None else track_limit), 0
+    code, k_last = kernels.failure_code(x, -1.0 if track_limit is None else track_limit, fall), 0
     us[0] = ucs[0] = 0.0
     uc = ua = 0.0
     for k in range(n if code == 0 else 0):
@@ -340,14 +353,14 @@ def simulate_reference(
             raise RuntimeError(f"solve_ivp failed at t={k * dt}: {sol.message}")
         x = sol.y[:, -1]
         xs[k + 1], k_last = x, k + 1
-        code = kernels.failure_code(x, -1.0 if track_limit is None else track_limit)
+        code = kernels.failure_code(x, -1.0 if track_limit is None else track_limit, fall)
         if code:
             break
     if code == 0:
         uc = 0.0 if controller is None else float(controller(n * dt, x.copy()))
         ua = (uc if u_max is None else min(max(uc, -u_max), u_max)) + d[-1]
     ucs[k_last], us[k_last] = uc, ua
-    res = _result(controller, params, n, dt, 1, u_max, track_limit, seed, 1, False, xs, us, ucs, code, k_last)
+    res = _result(controller, params, n, dt, 1, u_max, track_limit, seed, 1, False, xs, us, ucs, code, k_last, task)
     return _with_settings(res, integrator="dop853", rtol=rtol, atol=atol)
 
 

@@ -77,6 +77,7 @@ def run(args: argparse.Namespace) -> int:
         "substeps": spec["substeps"],
         "u_max": spec["u_max"],
         "track_limit": spec["track_limit"],
+        "task": spec["task"],
         "realism": spec.get("realism"),
         "chunk_size": args.chunk_size,
         "scheduler": args.scheduler,

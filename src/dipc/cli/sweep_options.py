@@ -278,6 +278,7 @@ def _call_sweep(sweep, spec, args, out, scheduler, options):
         substeps=spec["substeps"],
         u_max=spec["u_max"],
         track_limit=spec["track_limit"],
+        task=spec["task"],
         scheduler=scheduler,
         chunk_size=args.chunk_size,
         show_progress=not args.no_progress,

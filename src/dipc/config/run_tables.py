@@ -9,6 +9,7 @@ from typing import Any
 
 from ..runargs import BACKENDS
 from ..tables import STATE_NAMES, STATE_UNITS
+from ..tasks import DEFAULT_TASK, TASKS
 from .fields import Field
 from .schema import Table, register_table
 
@@ -72,6 +73,15 @@ def _simulation_fields() -> tuple[Field, ...]:
         ),
         Field("u_max", "float", "N", low=0.0, low_open=True, flag="--u-max", help="actuator saturation"),
         Field("track_limit", "float", "m", low=0.0, low_open=True, flag="--track-limit", help="cart track half-length"),
+        Field(
+            "task",
+            "str",
+            choices=TASKS,
+            default=DEFAULT_TASK,
+            flag="--task",
+            help="how the run is judged: balance (a pendulum past pi/2 has fallen) or swingup (no fall check; "
+            "success upright at t_final, angles modulo 2 pi)",
+        ),
         Field(
             "backend",
             "str",

@@ -15,6 +15,7 @@ from .lqr import LQR, LQRDesign, lqr_design
 from .mlp import MLP
 from .registry import CONTROLLERS, PythonController, describe_controller, entry_point_names, make_controller, resolve
 from .smc import SMC, ackermann_surface
+from .swingup import SwingUp
 
 __all__ = [
     "CONTROLLERS",
@@ -29,6 +30,7 @@ __all__ = [
     "DBSMC",
     "LQR",
     "MLP",
+    "SwingUp",
     "LQRDesign",
     "lqr_design",
     "SMC",

@@ -32,6 +32,7 @@ from .law_controller import LawController, central_gain
 from .lqr import LQR
 from .mlp import MLP
 from .smc import SMC
+from .swingup import SwingUp
 
 __all__ = [
     "CONTROLLERS",
@@ -44,7 +45,9 @@ __all__ = [
 ]
 
 #: dipc's own controllers by name.
-CONTROLLERS: dict[str, type[ControllerBase]] = {"dbsmc": DBSMC, "lqr": LQR, "smc": SMC, "mlp": MLP, "none": NoControl}
+CONTROLLERS: dict[str, type[ControllerBase]] = {
+    "dbsmc": DBSMC, "lqr": LQR, "smc": SMC, "mlp": MLP, "swingup": SwingUp, "none": NoControl,
+}  # fmt: skip
 #: The entry-point group in which a package declares its laws.
 ENTRY_POINT_GROUP = "dipc.controllers"
 

@@ -16,6 +16,7 @@ import numpy as np
 
 from .. import kernels
 from ..controllers.base import NoControl
+from ..tables import FALL_ANGLE
 from .cache import compile_inlined
 from .lanes import LANES
 from .specialise import LawCompileError, for_law
@@ -70,14 +71,16 @@ def _outputs(rows, measured):
 
 
 def simulate_one(
-    controller, x0, params, n, dt, substeps, d, u_max, track_limit, realism=None, seed=0, record_every=1, measured=True
-):
+    controller, x0, params, n, dt, substeps, d, u_max, track_limit, realism=None, seed=0, record_every=1, measured=True,
+    fall_angle=FALL_ANGLE,
+):  # fmt: skip
     """Compiled counterpart of the numpy loop of :func:`dipc.simulate` (same arguments and returns).
 
     ``d``: the disturbance samples (``n``, or 0 for none).  Stores every ``record_every``-th sample
     and the last one (:func:`dipc.runargs.recorded_samples`): returns ``(xs, us, ucs, code, k_last,
     ys)`` with one row per stored sample; ``ys``: the measured states when ``realism`` has a sensor
     effect and ``measured`` (default), else ``None`` (the same run, without that record).
+    ``fall_angle``: the fall check's angle [rad] (:func:`dipc.tasks.fall_angle`; ``inf``: none).
     """
     law, cp = controller_spec(controller)
     run_one = for_law(law, cp.size).single.run_one
@@ -99,6 +102,7 @@ def simulate_one(
         np.uint64(seed),
         -1.0 if u_max is None else float(u_max),
         -1.0 if track_limit is None else float(track_limit),
+        float(fall_angle),
         np.zeros(3),
         int(record_every),
         xs,
@@ -142,6 +146,7 @@ def _with_chunksize(chunksize, fn, args):
 def run_batch(
     count, laws, kinds, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, dec, xs, us, summ,
     chunksize: int = 4, lanes: int = LANES, queue: int | None = None, Fs=None, rps=None, fallback=None,
+    fall_angle: float = FALL_ANGLE,
 ):  # fmt: skip
     """Low-level parallel batch (validated, C-contiguous inputs; see :func:`dipc.batch.simulate_batch`).
 
@@ -155,13 +160,16 @@ def run_batch(
     Every other run is :func:`dipc.engine.single.run_one`, ``chunksize`` runs handed to a thread at a
     time.  Both give the same summaries bit for bit.  ``Fs``: the plants' friction ``(R, 6)`` or
     ``None``; ``rps``: the packed realism ``(R, RL_LEN)`` or ``None``.  A law that numba cannot
-    compile goes to ``fallback(law, count, per_run, n, dt, substeps, bands, dec, xs, us, summ, Fs, rps)``
+    compile goes to ``fallback(law, count, per_run, n, dt, substeps, judge, dec, xs, us, summ, Fs, rps)``
     (the numpy loop, :func:`dipc.batch_numpy.numpy_runs`); without one, :class:`LawCompileError`.
+    ``fall_angle``: every run's fall check [rad] (:func:`dipc.tasks.fall_angle`; ``inf``: none);
+    ``judge = (fall_angle, bands)`` is how the loops below get both.
     """
     kinds = np.asarray(kinds, dtype=np.int64)
     groups = [np.arange(count)] if len(laws) == 1 else [np.flatnonzero(np.broadcast_to(kinds, (count,)) == i)
                                                        for i in range(len(laws))]  # fmt: skip
     per_run = (cps, x0s, Ps, ds, dps, seeds, u_maxs, track_limits)
+    judge = (float(fall_angle), bands)  # how a run is judged: its fall check, its settling bands
     for (law, plen), idx in zip(laws, groups):
         if idx.size == 0:
             continue
@@ -179,9 +187,9 @@ def run_batch(
         fr = Fs if whole or Fs is None else _take(Fs, idx)
         rr = rps if whole or rps is None else _take(rps, idx)
         if eng is None:
-            fallback(law, idx.size, part, n, dt, substeps, bands, dec, *sub[1:], sub[0], fr, rr)
+            fallback(law, idx.size, part, n, dt, substeps, judge, dec, *sub[1:], sub[0], fr, rr)
         else:
-            _by_realism(eng, idx.size, part, n, dt, substeps, bands, dec, *sub, chunksize, lanes, queue, fr, rr)
+            _by_realism(eng, idx.size, part, n, dt, substeps, judge, dec, *sub, chunksize, lanes, queue, fr, rr)
         if not whole:
             summ[idx] = sub[0]
             if xs.shape[1]:
@@ -190,10 +198,10 @@ def run_batch(
     return count
 
 
-def _by_realism(eng, count, per_run, n, dt, substeps, bands, dec, summ, xs, us, chunksize, lanes, queue, Fs, rps):
+def _by_realism(eng, count, per_run, n, dt, substeps, judge, dec, summ, xs, us, chunksize, lanes, queue, Fs, rps):
     """The runs of one law: the ideal ones in lanes (summaries only), the others one by one."""
     if lanes < 2 or xs.shape[1] != 0 or us.shape[1] != 0 or not eng.lanes_ok:
-        return _one_by_one(eng, count, per_run, n, dt, substeps, bands, dec, xs, us, summ, chunksize, Fs, rps)
+        return _one_by_one(eng, count, per_run, n, dt, substeps, judge, dec, xs, us, summ, chunksize, Fs, rps)
     real = realistic_runs(count, Fs, rps)
     for mask, lane in ((~real, True), (real, False)):
         idx = np.flatnonzero(mask)
@@ -203,32 +211,34 @@ def _by_realism(eng, count, per_run, n, dt, substeps, bands, dec, summ, xs, us, 
         part = per_run if whole else tuple(_take(a, idx) for a in per_run)
         sub = summ if whole else np.empty((idx.size, summ.shape[1]))
         if lane:
-            _lanes(eng, idx.size, part, n, dt, substeps, bands, sub, lanes, queue)
+            _lanes(eng, idx.size, part, n, dt, substeps, judge, sub, lanes, queue)
         else:
             fr = None if Fs is None else _take(Fs, idx)
             fr = None if fr is None or not np.any(fr) else fr
             rr = None if rps is None else _take(rps, idx)
-            _one_by_one(eng, idx.size, part, n, dt, substeps, bands, dec, xs, us, sub, chunksize, fr, rr)
+            _one_by_one(eng, idx.size, part, n, dt, substeps, judge, dec, xs, us, sub, chunksize, fr, rr)
         if not whole:
             summ[idx] = sub
     return count
 
 
-def _lanes(eng, count, per_run, n, dt, substeps, bands, summ, lanes, queue):
+def _lanes(eng, count, per_run, n, dt, substeps, judge, summ, lanes, queue):
     """The ideal runs in lock-step lanes (:func:`dipc.engine.lanes.batch_lanes`)."""
     cps, x0s, Ps, ds, dps, seeds, u_maxs, track_limits = per_run
     if queue is None:
         queue = max(lanes, min(64 * lanes, -(-count // (4 * numba.get_num_threads()))))
     args = (count, int(lanes), int(queue), cps, x0s, Ps, n, dt, substeps)
-    args = args + (ds, dps, seeds, u_maxs, track_limits, bands, summ)
+    fall, bands = judge
+    args = args + (ds, dps, seeds, u_maxs, track_limits, fall, bands, summ)
     return _with_chunksize(1, eng.lanes.batch_lanes, args)
 
 
-def _one_by_one(eng, count, per_run, n, dt, substeps, bands, dec, xs, us, summ, chunksize, Fs, rps):
+def _one_by_one(eng, count, per_run, n, dt, substeps, judge, dec, xs, us, summ, chunksize, Fs, rps):
     """Each run by :func:`dipc.engine.single.run_one` (:func:`dipc.engine.driver.batch_runs`)."""
     cps, x0s, Ps, ds, dps, seeds, u_maxs, track_limits = per_run
     args = (count, cps, x0s, Ps, Fs, rps, kernels.quantizing(rps), n, dt, substeps, ds, dps, seeds)
-    args = args + (u_maxs, track_limits, bands, dec, xs, us, summ)
+    fall, bands = judge
+    args = args + (u_maxs, track_limits, fall, bands, dec, xs, us, summ)
     return _with_chunksize(chunksize, eng.driver.batch_runs, args)
 
 

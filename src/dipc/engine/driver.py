@@ -28,7 +28,7 @@ def _row_or_none(a, i):
 @jit(parallel=True)
 def batch_runs(
     count, cps, x0s, Ps, Fs, rps, qps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits,
-    bands, dec, xs, us, summ,
+    fall_angle, bands, dec, xs, us, summ,
 ):  # fmt: skip
     """Runs ``0 .. count-1`` in parallel; every per-run input has ``count`` rows or 1 (shared).
 
@@ -52,6 +52,7 @@ def batch_runs(
             run_row(seeds, i),
             run_row(u_maxs, i),
             run_row(track_limits, i),
+            fall_angle,
             bands,
             dec,
             run_row(xs, i),

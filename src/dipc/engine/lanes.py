@@ -207,7 +207,7 @@ def _lane_load(WS, j, i, cps, x0s, Ps, u_maxs, track_limits, n, L):
 
 
 @jit(inline="always")
-def _lane_measure(WS, j, n, b0, b1, b2):
+def _lane_measure(WS, j, n, b0, b1, b2, fall):
     """Sample ``k`` of lane ``j``: fold it into the metrics, then the failure check (as :func:`run_one`).
 
     Branch-free (an ended or idle lane computes and keeps its values), so that the loop over the
@@ -229,7 +229,7 @@ def _lane_measure(WS, j, n, b0, b1, b2):
     _acc_store(WS, _WACC, j, A0)
     _acc_store(WS, _WACC + 8, j, A1)
     _acc_store(WS, _WACC + 16, j, A2)
-    c = kernels.failure_code(x, WS[_WTRACK, j])
+    c = kernels.failure_code(x, WS[_WTRACK, j], fall)
     if alive and c != 0:
         WS[_WCODE, j] = c
         WS[_WKLAST, j] = k
@@ -239,7 +239,9 @@ def _lane_measure(WS, j, n, b0, b1, b2):
 
 
 @jit()
-def lanes_queue(lo, hi, W, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, summ):
+def lanes_queue(
+    lo, hi, W, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, fall_angle, bands, summ
+):
     """Runs ``lo .. hi-1`` through ``W`` lanes in lock step, summaries only (the semantics of
     :func:`run_one`, which the tests check bit for bit).  A lane whose run ends writes the run's
     summary and takes the next run of the queue, so runs that end early leave no lane idle until
@@ -258,7 +260,7 @@ def lanes_queue(lo, hi, W, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs
     while True:
         # ---- each lane's current sample: measure, then the failure check
         for j in range(W):
-            _lane_measure(WS, j, n, b0, b1, b2)
+            _lane_measure(WS, j, n, b0, b1, b2, fall_angle)
         # ---- ended runs: write the summary, refill the lane (its sample 0 is measured at once)
         for j in range(W):
             while WS[_WEND, j] != 0.0:
@@ -279,7 +281,7 @@ def lanes_queue(lo, hi, W, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs
                 if nxt < hi:
                     _lane_load(WS, j, nxt, cps, x0s, Ps, u_maxs, track_limits, n, L)
                     nxt += 1
-                    _lane_measure(WS, j, n, b0, b1, b2)
+                    _lane_measure(WS, j, n, b0, b1, b2, fall_angle)
                 else:
                     WS[_WRUN, j] = -1.0
         live = 0
@@ -325,12 +327,16 @@ def lanes_queue(lo, hi, W, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs
 
 
 @jit(parallel=True)
-def batch_lanes(count, lanes, queue, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, summ):
+def batch_lanes(
+    count, lanes, queue, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, fall_angle, bands, summ
+):
     """Summaries of runs ``0 .. count-1``: queues of ``queue`` runs, each through ``lanes`` lanes in
     lock step (:func:`lanes_queue`), queues in parallel."""
     nq = (count + queue - 1) // queue
     for b in prange(nq):
         lo = np.int64(b) * queue
         hi = min(count, lo + queue)
-        lanes_queue(lo, hi, lanes, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, bands, summ)
+        lanes_queue(
+            lo, hi, lanes, cps, x0s, Ps, n, dt, substeps, ds, dps, seeds, u_maxs, track_limits, fall_angle, bands, summ
+        )
     return count

@@ -42,9 +42,9 @@ def rk4_step(x, u, P, h, out):
 
 
 @jit()
-def failure_code(x, track_limit):
+def failure_code(x, track_limit, fall_angle):
     """:func:`dipc.kernels.failure_code` of an array state."""
-    return kernels.failure_code((x[0], x[1], x[2], x[3], x[4], x[5]), track_limit)
+    return kernels.failure_code((x[0], x[1], x[2], x[3], x[4], x[5]), track_limit, fall_angle)
 
 
 @jit(inline="always")
@@ -112,8 +112,9 @@ def _record_seen(ys, y, k, nd, n, dec, yph, yrow, k_tail):
 
 @jit()
 def run_one(
-    cp, x0, P, F, rp, qp, n, dt, substeps, d_row, dp, seed, u_max, track_limit, bands, dec, xs, us, ucs, ys, summ
-):
+    cp, x0, P, F, rp, qp, n, dt, substeps, d_row, dp, seed, u_max, track_limit, fall_angle, bands, dec,
+    xs, us, ucs, ys, summ,
+):  # fmt: skip
     """The ZOH closed loop of one run (semantics of ``dipc.simulate``'s numpy loop).
 
     ``F``: the plant's friction (``None`` or 6 coefficients); ``rp``: the packed
@@ -193,7 +194,7 @@ def run_one(
             A1 = acc_update(A1, x[2], k, bands[1])
             A2 = acc_update(A2, x[4], k, bands[2])
         # ---- failure check of x_k (x_0 included)
-        code = kernels.failure_code(x, track_limit)
+        code = kernels.failure_code(x, track_limit, fall_angle)
         if code != 0:
             k_last = k
             if k == 0:

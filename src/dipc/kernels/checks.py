@@ -51,14 +51,15 @@ def flush_due(k):
 
 
 @register_jitable
-def failure_code(x, track_limit):
+def failure_code(x, track_limit, fall_angle):
     """The simulator's failure check of a state (a :class:`dipc.tables.Status` code): ``CODE_DIVERGED``
-    non-finite, ``CODE_FELL`` a pendulum beyond ``FALL_ANGLE``, ``CODE_LEFT_TRACK`` the cart beyond
-    ``track_limit`` (``<= 0``: no track limit), else ``CODE_OK``."""
+    non-finite, ``CODE_FELL`` a pendulum beyond ``fall_angle`` from upright (:func:`dipc.tasks.fall_angle`:
+    ``FALL_ANGLE``, or ``inf`` for no fall check), ``CODE_LEFT_TRACK`` the cart beyond ``track_limit``
+    (``<= 0``: no track limit), else ``CODE_OK``."""
     # a sum of finite doubles of this size is finite; any NaN or inf makes it non-finite
     if not math.isfinite(x[0] + x[1] + x[2] + x[3] + x[4] + x[5]):
         return CODE_DIVERGED
-    if abs(x[_PHI1]) > FALL_ANGLE or abs(x[_PHI2]) > FALL_ANGLE:
+    if abs(x[_PHI1]) > fall_angle or abs(x[_PHI2]) > fall_angle:
         return CODE_FELL
     if track_limit > 0.0 and abs(x[_X0]) > track_limit:
         return CODE_LEFT_TRACK

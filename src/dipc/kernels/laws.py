@@ -275,3 +275,56 @@ def mlp_law(t, y, p):
         o += n_out * n_in + n_out
         a, b = b, a
     return p[MLP_USCALE] * min(1.0, max(-1.0, a[0]))
+
+
+# swing-up packed layout: M (samples of the plan), dt [s], catch (0 LQR, 1 DB-SMC, 2 SMC), level,
+# Lc (the catch's vector length), S (36: the catch's Lyapunov matrix), the catch's vector (Lc),
+# then the plan at the control period: x_ref (M x 6), u_ref (M), the tracking gains K (M x 6)
+SW_M, SW_DT, SW_CATCH, SW_LEVEL, SW_LC, SW_S = 0, 1, 2, 3, 4, 5
+SW_HEAD = SW_S + 36
+
+
+@register_jitable
+def wrap_angle(a):
+    """``a`` taken modulo 2 pi to ``[-pi, pi)``."""
+    return a - 2.0 * math.pi * math.floor((a + math.pi) / (2.0 * math.pi))
+
+
+@register_jitable
+def _catch(t, w, p, o, lc):
+    c = p[o : o + lc]
+    kind = p[SW_CATCH]
+    if kind == 0.0:
+        return lqr_law(t, w, c)
+    if kind == 1.0:
+        return dbsmc_law(t, w, c)
+    return smc_law(t, w, c)
+
+
+@register_jitable
+def swingup_law(t, y, p):
+    """Track the plan with its time-varying LQR gains, ``u = u_ref(k) - K_k (y - x_ref(k))`` at the
+    plan's sample ``k = floor(t / dt)`` (angle errors modulo 2 pi), until the catch takes over: from
+    the plan's last sample on, or earlier where ``w' S w <= level`` (``w``: ``y`` with its angles
+    modulo 2 pi, ``S`` the catch LQR's Lyapunov matrix).  The catch (LQR, DB-SMC or SMC) sees ``w``.
+    ``p``: see ``SW_*`` (built by :class:`dipc.controllers.SwingUp`)."""
+    m = np.int64(p[SW_M])
+    lc = np.int64(p[SW_LC])
+    w = (y[0], y[1], wrap_angle(y[2]), y[3], wrap_angle(y[4]), y[5])
+    v = 0.0
+    for i in range(6):
+        for j in range(6):
+            v += w[i] * p[SW_S + 6 * i + j] * w[j]
+    k = np.int64(math.floor(t / p[SW_DT] + 1e-6))
+    if k >= m - 1 or v <= p[SW_LEVEL]:
+        return _catch(t, w, p, SW_HEAD, lc)
+    ox = SW_HEAD + lc
+    ou = ox + 6 * m
+    ok = ou + m
+    u = p[ou + k]
+    for i in range(6):
+        e = y[i] - p[ox + 6 * k + i]
+        if i == 2 or i == 4:
+            e = wrap_angle(e)
+        u -= p[ok + 6 * k + i] * e
+    return u

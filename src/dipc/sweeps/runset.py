@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 
 from ..batch import KernelDisturbance, PackedControllers, simulate_batch, stack_controllers
 from ..tables import STATE_NAMES, metric_names
+from ..tasks import DEFAULT_TASK, check_task
 
 __all__ = ["RunSet", "run_chunk", "RESULT_COLUMNS", "DIST_NAMES", "pulse_series", "PULSE_BATCH"]
 
@@ -40,6 +41,7 @@ class RunSet:
     pulses : None or (N, k, 3) force pulses ``(t_on, width, height)`` added to the force
     seeds : None or (N,) uint64 per-run seeds (noise of the in-kernel disturbance and of the sensors)
     realisms, realism : None, or the distinct :class:`dipc.Realism` and the index of each run's
+    task : ``"balance"`` or ``"swingup"`` (:mod:`dipc.tasks`), every run's
     """
 
     controllers: tuple
@@ -58,8 +60,10 @@ class RunSet:
     seeds: NDArray[np.uint64] | None = None
     realisms: tuple | None = None
     realism: NDArray[np.int64] | None = None
+    task: str = DEFAULT_TASK
 
     def __post_init__(self) -> None:
+        check_task(self.task)
         n = self.ctrl.shape[0]
         if n < 1:
             raise ValueError("a sweep needs at least one run")
@@ -130,6 +134,7 @@ def _batch(rs: RunSet, laws, kinds, packed, idx: NDArray[np.int64], explicit: bo
         substeps=rs.substeps,
         u_max=u_max,
         track_limit=rs.track_limit,
+        task=rs.task,
         n_runs=idx.size,
         **kw,
     )

@@ -1,7 +1,9 @@
 """When a run counts as a success.
 
-Default (``upright``): the run did not fail (no pendulum beyond pi/2, no cart off the track, no
-divergence) and, at ``t_final``, every state component lies within its band of upright at rest:
+Default (``upright``): the run did not fail (no pendulum beyond pi/2 in the balance task, no cart
+off the track, no divergence) and, at ``t_final``, every state component lies within its band of
+upright at rest, the angles taken modulo 2 pi (:func:`dipc.tasks.wrap_angles`; a swing-up may end
+a turn away from where it started):
 
 =========  =======  =====================================================================
 component  band     why
@@ -29,6 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..tables import STATE_NAMES, STATE_UNITS
+from ..tasks import wrap_angles
 
 __all__ = ["Success", "DEFAULT_SUCCESS_BAND", "SUCCESS_KINDS", "DEFAULT_SWEEP_T_FINAL"]
 
@@ -75,7 +78,8 @@ class Success:
         ok = np.asarray(code) == 0
         if self.kind == "kept-up":
             return ok
-        inside = np.all(np.abs(np.asarray(x_final)) <= self.bands(), axis=1)
+        # angles modulo 2 pi (a swing-up ends a turn away; a balance run that did not fail is unchanged)
+        inside = np.all(np.abs(wrap_angles(x_final)) <= self.bands(), axis=1)
         return ok & inside
 
     def describe(self) -> str:
