@@ -27,7 +27,12 @@ def test_bench_quick_json(tmp_path, capsys):
     out = tmp_path / "bench.json"
     assert main(["bench", "--quick", "--json", str(out)]) == 0
     rows = json.loads(out.read_text())
+    rows, vector = rows[: len(NAMES)], rows[len(NAMES) :]
     assert [r["method"] for r in rows] == NAMES
+    assert [(r["method"], r["num_envs"]) for r in vector] == [("vector-env", 64), ("vector-env-sync", 8)]
+    assert all(
+        set(r) == {"method", "num_envs", "steps", "env_steps_per_s"} and r["env_steps_per_s"] > 0 for r in vector
+    )
     for r in rows:
         assert set(r) == KEYS
         assert r["median_s_per_trajectory"] > 0 and r["ns_per_step"] > 0 and r["traj_steps_per_s"] > 0
@@ -68,6 +73,8 @@ def test_bench_sizes_and_skip(tmp_path):
                 "numpy",
                 "--skip",
                 "tune",
+                "--skip",
+                "vector-env",
                 "--no-progress",
                 "--json",
                 str(out),
@@ -109,7 +116,7 @@ def test_bench_bad_input_exit_2(argv, tmp_path, monkeypatch, capsys):
 def test_bench_prints_no_empty_speed_up_line(capsys):
     """With every slower row skipped, the compiled row has nothing to be compared with: no line."""
     argv = ["bench", "--t-final", "0.05", "--repeats", "1", "--law-calls", "1000", "--no-progress"]
-    for m in ("python-control", "solve_ivp", "numpy", "compiled-batch", "roa", "tune"):
+    for m in ("python-control", "solve_ivp", "numpy", "compiled-batch", "roa", "tune", "vector-env"):
         argv += ["--skip", m]
     argv += ["--skip", "compiled-user-law", "--skip", "compiled-batch-user-law"]
     assert main(argv) == 0

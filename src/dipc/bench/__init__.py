@@ -6,7 +6,8 @@ The command parses its options, calls :func:`run_bench` and prints the
 * :mod:`.model`: the settings, the rows and the report (data only);
 * :mod:`.loops`: the closed loop timed by python-control, solve_ivp, numpy, compiled (ideal and
   realistic) and the batch, the long run, the controllers' costs (what each method is: there);
-* :mod:`.studies`: the ``roa`` and ``tune`` rows.
+* :mod:`.studies`: the ``roa`` and ``tune`` rows;
+* :mod:`.vector_env`: the ``vector-env`` row (the Gymnasium vector env against ``SyncVectorEnv``).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from .model import (
     REALISTIC_TARGET,
     SKIP_NAMES,
     STUDIES,
+    VECTOR_ENV_ROW,
     BenchReport,
     BenchSettings,
     LawCost,
@@ -36,6 +38,7 @@ from .model import (
     steps_of,
 )
 from .studies import TUNE_BUDGET, TUNE_TARGET_S, time_roa, time_tune
+from .vector_env import VectorEnvTiming, time_vector_env
 
 __all__ = [
     "METHODS",
@@ -64,6 +67,9 @@ __all__ = [
     "time_long_run",
     "TUNE_BUDGET",
     "TUNE_TARGET_S",
+    "VECTOR_ENV_ROW",
+    "VectorEnvTiming",
+    "time_vector_env",
 ]
 
 _STUDY_TIMERS = {"roa": time_roa, "tune": time_tune}
@@ -71,7 +77,7 @@ _STUDY_TIMERS = {"roa": time_roa, "tune": time_tune}
 
 def run_bench(settings: BenchSettings, log: Log | None = None) -> BenchReport:
     """Time every method of :data:`METHODS` not in ``settings.skip``, the controllers' costs, then
-    the study rows (:data:`STUDIES`) not skipped.
+    the study rows (:data:`STUDIES`) and the vector-env row not skipped.
 
     ``log(message)`` receives progress messages.  Raises ValueError (naming the setting) on bad
     settings, before any work.
@@ -98,4 +104,6 @@ def run_bench(settings: BenchSettings, log: Log | None = None) -> BenchReport:
     for study in STUDIES:
         if study not in settings.skip:
             _STUDY_TIMERS[study](settings, rep, log)
+    if VECTOR_ENV_ROW not in settings.skip:
+        time_vector_env(settings, rep, log)
     return rep

@@ -13,6 +13,7 @@ __all__ = [
     "METHODS",
     "STUDIES",
     "SKIP_NAMES",
+    "VECTOR_ENV_ROW",
     "REALISTIC_FRICTION",
     "REALISTIC_ROW",
     "USER_LAW_BASELINE",
@@ -65,8 +66,10 @@ _BATCH_BYTES_PER_RUN = 1024
 
 #: The study rows (timed after the methods, printed only; not in ``--json``), also names for ``skip``.
 STUDIES: tuple[str, ...] = ("roa", "tune")
+#: The Gymnasium vector env's row (:mod:`dipc.bench.vector_env`; in ``--json`` with keys of its own).
+VECTOR_ENV_ROW = "vector-env"
 #: What ``skip`` / ``dipc bench --skip`` may name.
-SKIP_NAMES: tuple[str, ...] = (*METHODS, *STUDIES)
+SKIP_NAMES: tuple[str, ...] = (*METHODS, *STUDIES, VECTOR_ENV_ROW)
 
 Log = Callable[[str], None]
 
@@ -177,12 +180,15 @@ class BenchReport:
     threads: int = 0
     long_run: LongRun | None = None
     tune: TuneTiming | None = None
+    #: The vector-env row (a :class:`dipc.bench.vector_env.VectorEnvTiming`), or None.
+    vector_env: Any = None
 
     def row(self, method: str) -> Timing | None:
         return next((r for r in self.rows + self.extra if r.method == method), None)
 
     def json_rows(self) -> list[dict[str, Any]]:
-        return [r.json_row(self.n_steps) for r in self.rows]
+        rows = [r.json_row(self.n_steps) for r in self.rows]
+        return rows + ([] if self.vector_env is None else self.vector_env.json_rows())
 
     def speedups(self, fast: str) -> list[tuple[str, float]]:
         """``(method, time of method / time of fast)`` for every other row of :data:`METHODS` (but the

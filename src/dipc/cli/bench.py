@@ -22,7 +22,8 @@ def register(sub) -> None:
         "path and the compiled batch, in one process; print median times, ns per step, "
         "trajectory-steps per second and ratios, and each controller's cost per evaluation; then the "
         "study rows: dipc roa's default grid (roa) and a few CMA-ES generations of "
-        "dipc tune --controller lqr --cost itae over 50 scenarios, projected to 2000 evaluations (tune).",
+        "dipc tune --controller lqr --cost itae over 50 scenarios, projected to 2000 evaluations (tune); "
+        "and env-steps per second of the Gymnasium vector env (1024 envs) and of SyncVectorEnv (vector-env).",
         epilog="Example: dipc bench --json bench.json",
     )
     p.add_argument(
@@ -180,6 +181,9 @@ def run(args: argparse.Namespace) -> int:
     print_methods(rep)
     print_ratios(rep)
     print_laws(rep)
+    if rep.vector_env is not None:
+        print()
+        print("\n".join(rep.vector_env.lines()))
     if settings.quick:
         print("(--quick: tiny sizes, the numbers are not meaningful)")
     if args.json:
