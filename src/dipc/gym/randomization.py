@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -144,7 +143,7 @@ class Randomization:
         for r, L in (("r1", "L1"), ("r2", "L2")):
             if r in plant and L in plant and plant[r].high > plant[L].low:
                 raise ValueError(f"randomization.plant[{r!r}]: its high bound exceeds the low bound of {L}")
-        setv(self, "plant", MappingProxyType(plant))
+        setv(self, "plant", plant)
         for name in ("tau_u", "noise_std"):
             value = getattr(self, name)
             if value is not None:
