@@ -58,3 +58,24 @@ def test_profiles_drive_simulate(name):
     assert r.status == "ok"
     np.testing.assert_allclose(r.u[:-1] - r.u_cmd[:-1], d, atol=1e-12)
     assert not np.allclose(r.x, ref.x)
+
+
+def test_sweep_pulse_trains_are_the_pulse_profile():
+    """dipc.sweeps.runset.pulse_series sums dipc.disturbances.pulse: the same samples, the edge tolerance
+    included (an edge 0.5 ns after a sample time still covers that sample)."""
+    from dipc.sweeps.runset import pulse_series
+
+    dt, n = 1e-3, 40
+    t = np.arange(n) * dt
+    trains = np.array(
+        [
+            [[0.005 + 5e-10, 0.010, 3.0], [0.020, 0.0045, -1.5]],
+            [[0.0123, 0.0031 + 5e-10, 2.0], [0.0, 0.0, 0.0]],
+        ]
+    )
+    got = pulse_series(trains, n, dt)
+    for row, train in zip(got, trains):
+        expected = sum(pulse(t, t_on=on, width=width, height=height) for on, width, height in train)
+        np.testing.assert_array_equal(row, expected)
+    assert got[0, 5] == 3.0 and got[0, 15] == 0.0  # [t_on, t_on + width) within 1e-9 s
+    assert got[1, 16] == 0.0 and got[1, 15] == 2.0

@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..batch import KernelDisturbance, PackedControllers, simulate_batch, stack_controllers
+from ..disturbances import pulse
 from ..tables import STATE_NAMES, metric_names
 from ..tasks import DEFAULT_TASK, check_task
 
@@ -86,13 +87,13 @@ class RunSet:
 
 
 def pulse_series(pulses: NDArray[np.float64], n: int, dt: float) -> NDArray[np.float64]:
-    """Force samples ``(R, n)`` of pulse trains ``(R, k, 3)``: ``height`` over ``[t_on, t_on + width)``,
-    sampled at ``t_k = k dt`` (as :func:`dipc.disturbances.pulse`)."""
+    """Force samples ``(R, n)`` of pulse trains ``(R, k, 3)``: the sum of their pulses
+    :func:`dipc.disturbances.pulse` (``height`` over ``[t_on, t_on + width)``), sampled at ``t_k = k dt``."""
     t = np.arange(n) * dt
     out = np.zeros((pulses.shape[0], n))
     for j in range(pulses.shape[1]):
         on, width, height = pulses[:, j, 0:1], pulses[:, j, 1:2], pulses[:, j, 2:3]
-        out += np.where((t >= on) & (t < on + width), height, 0.0)
+        out += pulse(t, height=height, t_on=on, width=width)
     return out
 
 
