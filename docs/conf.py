@@ -131,10 +131,10 @@ numpydoc_attributes_as_param_list = True
 # Many docstrings are prose, not numpydoc sections: validation stays off (no check may fail the
 # build); numpydoc still renders the sections where a docstring has them.
 numpydoc_validation_checks: set[str] = set()
-# A docstring that is not valid reStructuredText (a plain-text table, |x| for an absolute value) is
-# shown as written, and the build lists them at the end (docs/_ext/docstring_rst.py).
-# DIPC_DOCS_STRICT=1 makes each one a warning, so that `make docs` (-W) fails on it.
-docstring_rst_strict = os.environ.get("DIPC_DOCS_STRICT", "") not in ("", "0")
+# A docstring that is not valid reStructuredText (a plain-text table, |x| for an absolute value) is a
+# warning, so that `make docs` (-W) fails on it (docs/_ext/docstring_rst.py).  DIPC_DOCS_STRICT=0
+# shows each one as written instead and lists them at the end of the build.
+docstring_rst_strict = os.environ.get("DIPC_DOCS_STRICT", "1") != "0"
 
 # --- intersphinx: links into the libraries dipc builds on -----------------------------------------
 # Each project is tried at its published objects.inv first and then at an empty local inventory

@@ -13,8 +13,9 @@ it alone; one that does not parse cleanly is replaced by
 
 So the page shows what ``help()`` shows, and no docutils error reaches the build.  At the end of the
 build one line lists the docstrings so shown (the ones to fix in ``src/``).  With
-``docstring_rst_strict = True`` (``DIPC_DOCS_STRICT=1 make docs``, see conf.py) each one is a
-warning instead, and the docstring is rendered as it is: ``-W`` then fails on it.
+``docstring_rst_strict = True`` (dipc's conf.py: the default of ``make docs``; ``DIPC_DOCS_STRICT=0``
+turns it off) each one is a warning instead, and the docstring is rendered as it is: ``-W`` then
+fails on it.
 
 It also guards autosummary's one-line summaries: Sphinx 9.0 cuts the first sentence at the first
 ``". "``, and its check that the cut did not break inline markup re-parses the whole paragraph rather
@@ -184,7 +185,7 @@ def _report(app, exception) -> None:
     if names:
         logger.info(
             "docstring_rst: %d docstring(s) are not valid reStructuredText and are shown as written "
-            "(DIPC_DOCS_STRICT=1 makes each one an error): %s",
+            "(DIPC_DOCS_STRICT=0 is set: without it each one is an error): %s",
             len(names),
             ", ".join(names),
         )
