@@ -34,6 +34,7 @@ _COMMANDS = (
     "montecarlo",
     "benchmark",
     "tune",
+    "swingup",
     "reproduce",
     "bench",
 )
