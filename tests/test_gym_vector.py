@@ -47,7 +47,7 @@ def both(n, steps_limit, **kwargs):
 def same_infos(a, b, keys):
     for key in keys:
         if f"_{key}" not in b:  # SyncVectorEnv leaves out a key no env has this step
-            assert not a[f"_{key}"].any(), key
+            assert not a.get(f"_{key}", np.zeros(1, bool)).any(), key
             continue
         assert np.array_equal(a[f"_{key}"], b[f"_{key}"]), key
         m = a[f"_{key}"]
@@ -195,3 +195,32 @@ def test_step_before_reset_and_bad_seed_list():
 def test_uniform_spec_forms():
     assert Randomization(plant={"m_c": Uniform(0.5, 1.0)}).plant["m_c"] == Uniform(0.5, 1.0)
     assert Randomization(plant={"m_c": [0.5, 1.0]}).plant["m_c"] == Uniform(0.5, 1.0)
+
+
+def test_same_step_autoreset_is_sync_vector_envs():
+    """SAME_STEP (what stable-baselines3 expects): an ended episode restarts within its last step,
+    its last observation and info in final_obs / final_info, as SyncVectorEnv(autoreset_mode=SAME_STEP)."""
+    mode = gymnasium.vector.AutoresetMode.SAME_STEP
+    kwargs = {"num_envs": 3, "max_episode_steps": 40, "randomization": RANDOM}
+    vec = gymnasium.make_vec(ID, vectorization_mode="vector_entry_point", autoreset_mode="same_step", **kwargs)
+    sync = gymnasium.make_vec(ID, vectorization_mode="sync", vector_kwargs={"autoreset_mode": mode}, **kwargs)
+    assert vec.metadata["autoreset_mode"] == mode
+    assert np.array_equal(vec.reset(seed=2)[0], sync.reset(seed=2)[0])
+    rng = np.random.default_rng(0)
+    ends = 0
+    for _ in range(120):
+        a = rng.uniform(-1, 1, (3, 1))
+        rv, rs = vec.step(a), sync.step(a)
+        for x, y in zip(rv[:4], rs[:4], strict=True):
+            assert np.array_equal(x, y)
+        same_infos(rv[4], rs[4], ["t", "state", "force", "seed"])
+        if "_final_obs" in rs[4]:
+            m = rs[4]["_final_obs"]
+            assert np.array_equal(rv[4]["_final_obs"], m)
+            assert np.array_equal(rv[4]["final_obs"][m], np.stack(rs[4]["final_obs"][m]))  # theirs: objects
+            same_infos(rv[4]["final_info"], rs[4]["final_info"], ["t", "state", "force", "status", "is_success"])
+            same_infos(rv[4]["final_info"]["reward_terms"], rs[4]["final_info"]["reward_terms"], ["alive", "angle"])
+            ends += int(m.sum())
+    assert ends >= 3
+    with pytest.raises(ValueError, match="autoreset_mode"):
+        DIPCVectorEnv(num_envs=2, autoreset_mode="disabled")

@@ -31,6 +31,12 @@ __all__ = ["DIPCVectorEnv", "check_actions"]
 _LABELS = np.array([Status(c).label for c in range(4)])
 _REASONS = np.array([Status(c).reason for c in range(4)])
 _TERMS = ("alive", "angle", "position", "effort")
+#: The autoreset modes the vector env offers, by their names (``"next_step"``, ``"NextStep"``, ...).
+_MODES = {
+    key: mode
+    for mode in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)
+    for key in (mode, mode.value.lower(), mode.name.lower())
+}
 
 
 class DIPCVectorEnv(VectorEnv):
@@ -43,6 +49,12 @@ class DIPCVectorEnv(VectorEnv):
     max_episode_steps : int
         Truncation after this many steps of an episode (``gymnasium.make_vec`` passes the registered
         1000), as the single env's ``TimeLimit``.
+    render_mode : None
+        The vector env does not render; anything but ``None`` is refused.
+    autoreset_mode : gymnasium.vector.AutoresetMode or str
+        ``NEXT_STEP`` (default, Gymnasium's own) or ``SAME_STEP`` (an ended episode is reset within
+        its last step, its last observation and info in ``infos["final_obs"]`` and
+        ``infos["final_info"]``, as stable-baselines3 expects).
     **settings
         The keyword arguments of :class:`dipc.gym.DIPCEnv` (``params``, ``dt``, ``task``,
         ``realism``, ``randomization``, ...), the same for every env, except a callable
@@ -60,13 +72,25 @@ class DIPCVectorEnv(VectorEnv):
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, num_envs: int = 1, max_episode_steps: int = 1000, render_mode=None, **settings: Any) -> None:
+    def __init__(
+        self,
+        num_envs: int = 1,
+        max_episode_steps: int = 1000,
+        render_mode=None,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        **settings: Any,
+    ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
         if isinstance(max_episode_steps, bool) or not isinstance(max_episode_steps, int) or max_episode_steps < 1:
             raise ValueError(f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}")
         if render_mode is not None:
             raise ValueError(f"render_mode: the vector env does not render, got {render_mode!r}")
+        mode = _MODES.get(autoreset_mode if isinstance(autoreset_mode, AutoresetMode) else str(autoreset_mode).lower())
+        if mode is None:
+            raise ValueError(f"autoreset_mode must be NEXT_STEP or SAME_STEP, got {autoreset_mode!r}")
+        self.metadata = {**type(self).metadata, "autoreset_mode": mode}
+        self._same_step = mode == AutoresetMode.SAME_STEP
         cfg = env_config(settings.pop("params", None), **settings)
         if cfg.disturbance[0] == "callable":
             raise ValueError("disturbance: a callable cannot run in the compiled vector step; give an array or a name")
@@ -154,8 +178,30 @@ class DIPCVectorEnv(VectorEnv):
         )  # fmt: skip
         obs = out[:, :6].copy()
         terminated, truncated = out[:, 7] != 0.0, out[:, 8] != 0.0
-        self._done = terminated | truncated
+        done = terminated | truncated
+        if self._same_step:
+            return obs, out[:, 6].copy(), terminated, truncated, self._same_step_reset(done, obs, out, codes, succ)
+        self._done = done
         return obs, out[:, 6].copy(), terminated, truncated, self._step_infos(~skip, out, codes, succ, reset_info)
+
+    def _same_step_reset(self, done, obs, out, codes, succ) -> dict:
+        """``SAME_STEP``: reset the envs ``done`` within this step, their last observation and step
+        info in ``infos["final_obs"]`` and ``infos["final_info"]`` (arrays and a dict of arrays, masked
+        by ``done``, as ``SyncVectorEnv`` gives them)."""
+        n = self.num_envs
+        if not done.any():
+            return self._step_infos(np.ones(n, dtype=bool), out, codes, succ, None)
+        ids = np.flatnonzero(done)
+        final_info = self._step_infos(done, out, codes, succ, None, every=done)
+        final_obs = np.zeros((n, 6))
+        final_obs[ids] = obs[ids]
+        fresh = np.zeros((n, 6))
+        reset = self._reset_some(ids, fresh, [None] * ids.size, None)
+        obs[ids] = fresh[ids]
+        infos = self._step_infos(~done, out, codes, succ, reset)
+        infos["final_obs"], infos["_final_obs"] = final_obs, done
+        infos["final_info"], infos["_final_info"] = final_info, done
+        return infos
 
     # ---- internals ----
     def _reset_some(self, ids: np.ndarray, out: np.ndarray, seeds: list, states) -> dict:
@@ -191,9 +237,11 @@ class DIPCVectorEnv(VectorEnv):
             self._D[i, : d.size] = d
             self._DLEN[i] = d.size
 
-    def _step_infos(self, stepped, out, codes, succ, reset) -> dict:
+    def _step_infos(self, stepped, out, codes, succ, reset, every=None) -> dict:
+        """The infos of a step: ``t`` and ``state`` masked by ``every`` (default all envs), the step
+        keys by ``stepped``, the reset keys by the envs ``reset`` started."""
         n = self.num_envs
-        every = np.ones(n, dtype=bool)
+        every = np.ones(n, dtype=bool) if every is None else every
         state = self._X.copy()
         t = self._K * self.config.dt
         infos: dict[str, Any] = {"t": t, "_t": every, "state": state, "_state": every}
