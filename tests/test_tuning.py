@@ -105,6 +105,55 @@ def test_cost_is_the_documented_combination_of_batch_metrics():
         Cost("nope")
 
 
+def test_library_errors_name_their_own_arguments(tmp_path):
+    """dipc.tuning names its arguments, not dipc tune's flags (the command line maps them: test_tuning_cli)."""
+    from dipc.tuning.cmaes import optimiser_settings
+    from dipc.tuning.compare import load_controller, write_comparison
+    from dipc.tuning.space import parse_bound
+
+    def refused(call, pattern):
+        with pytest.raises(ValueError, match=pattern) as info:
+            call()
+        # no flag anywhere (the one command line quoted: where a missing best.toml comes from)
+        assert "--" not in str(info.value).replace("'dipc tune --controller", ""), str(info.value)
+
+    refused(lambda: Cost("mse"), r"^name: unknown cost 'mse'; choose from itae, iae, ise$")
+    refused(lambda: Cost(effort=-1.0), r"^effort must be a finite number >= 0 \(penalty > 0\), got -1.0$")
+    refused(lambda: Cost(penalty=0.0), r"^penalty must be")
+    refused(lambda: make_scenarios(0), r"^n must be a positive integer, got 0$")
+    refused(lambda: make_scenarios(3, -1), r"^seed must be a non-negative integer, got -1$")
+    refused(lambda: optimiser_settings(-1, None, 0.25), r"^seed must be an integer in \[0, 2\^31 - 1\), got -1$")
+    refused(lambda: optimiser_settings(0, 1, 0.25), r"^popsize must be an integer >= 2, got 1$")
+    refused(lambda: optimiser_settings(0, None, 2.0), r"^sigma0 must be in \(0, 1\], got 2.0$")
+    refused(lambda: parse_bound("c0"), r"^bound expects NAME=LOW:HIGH, got 'c0'$")
+    refused(lambda: parse_bound("c0=a:b"), r"^bound expects NAME=LOW:HIGH with numbers")
+    refused(lambda: make_space(dipc.DBSMC(), {"zu1": (0.5, 1.5)}), r"^bounds: zu1 needs 0 < LOW < HIGH < 1")
+    refused(lambda: make_space(dipc.LQR(), {"c0": (1.0, 2.0)}), r"^bounds: unknown parameter 'c0' for lqr")
+    refused(lambda: make_space(dipc.DBSMC(), {"c0": (0.5, 1.0)}), r"^bounds: the start c0 = 0.2 lies outside")
+    pr = small_problem(n=2, t_final=1.0)
+    refused(lambda: tune(pr, 0, tmp_path / "t", progress=False), r"^budget must be a positive integer, got 0$")
+    (tmp_path / "file").write_text("x")
+    refused(lambda: tune(pr, 2, tmp_path / "file", progress=False), r"^out_dir: .*file is not a directory$")
+    tune(pr, 2, tmp_path / "r", progress=False)
+    history = tmp_path / "r" / "history.csv"
+    history.write_text(history.read_text().replace("evaluation", "evals", 1))
+    refused(
+        lambda: tune(pr, 2, tmp_path / "r", progress=False),
+        r"^out_dir: .*history.csv has other columns than this tuning run; use another out_dir$",
+    )
+    tuned = tmp_path / "tuned"
+    tuned.mkdir()
+    refused(lambda: write_comparison(tuned, tmp_path / "c", command=""), r"^tuned_dir: .*dbsmc.toml is missing")
+    for name in ("dbsmc", "lqr", "smc"):
+        (tuned / f"{name}.toml").write_text(f'[controller]\nname = "{"lqr" if name == "smc" else name}"\n')
+    refused(
+        lambda: write_comparison(tuned, tmp_path / "c", command=""), r"^tuned_dir: .*smc.toml holds a 'lqr' controller"
+    )
+    (tmp_path / "noname.toml").write_text("[controller]\n")
+    refused(lambda: load_controller(tmp_path / "noname.toml"), r"^path: .*noname.toml has no \[controller\] name$")
+    assert not (tmp_path / "c").exists()
+
+
 def test_same_seed_same_history_other_seed_other_history(tmp_path):
     pr = small_problem(n=2, t_final=1.0)
     for d, seed in (("a", 3), ("b", 3), ("c", 4)):
@@ -141,7 +190,7 @@ def test_resume_with_other_settings_is_refused(tmp_path):
         tune(small_problem(n=2, t_final=1.0, effort=1.0), 5, tmp_path / "r", progress=False)
     with pytest.raises(ValueError, match="other settings"):
         tune(small_problem(n=2, t_final=1.0), 5, tmp_path / "r", seed=1, progress=False)
-    with pytest.raises(ValueError, match="more than --budget"):
+    with pytest.raises(ValueError, match=r"^budget: .* already holds 5 evaluations, more than budget 3$"):
         tune(small_problem(n=2, t_final=1.0), 3, tmp_path / "r", progress=False)
 
 

@@ -85,4 +85,19 @@ def test_resume_with_other_settings_exits_2(tmp_path, capsys):
     assert main(["tune", "--controller", "smc", "--budget", "3", "--out", str(out), "--seed", "2", *FAST]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--out" in err and "other settings" in err
+    assert err == f"dipc tune: error: --out: {out} holds a tuning run with other settings (seed); use another --out\n"
     assert (out / "history.csv").read_text() == before
+    # the library names its arguments (budget, out_dir); the command line its flags, in the same words as ever
+    assert main(["tune", "--controller", "smc", "--budget", "2", "--out", str(out), *FAST]) == 2
+    err = capsys.readouterr().err
+    assert err == f"dipc tune: error: --budget: {out} already holds 3 evaluations, more than --budget 2\n"
+    (out / "history.csv").write_text(before.replace("evaluation", "evals", 1))
+    assert main(["tune", "--controller", "smc", "--budget", "3", "--out", str(out), *FAST]) == 2
+    err = capsys.readouterr().err
+    hist = out / "history.csv"
+    assert err == f"dipc tune: error: --out: {hist} has other columns than this tuning run; use another --out\n"
+    assert main(["tune", "--controller", "dbsmc", "--budget", "3", "--popsize", "1", "--out", str(out), *FAST]) == 2
+    assert capsys.readouterr().err == "dipc tune: error: --popsize must be an integer >= 2, got 1\n"
+    assert main(["tune", "--controller", "dbsmc", "--budget", "3", "--weight", "x0=-1", "--out", str(out), *FAST]) == 2
+    err = capsys.readouterr().err
+    assert err == "dipc tune: error: --weight: x0 must be a finite number >= 0 (penalty > 0), got -1.0\n"

@@ -161,11 +161,12 @@ FLAGS_OF_ARGUMENTS = {
 }
 
 
-def flag_error(exc: Exception) -> CLIError:
+def flag_error(exc: Exception, flags: dict[str, str] | None = None) -> CLIError:
     """A library's ``ValueError`` as the command line's error: a message that starts with an argument's
-    name (``"t_final: ..."``, ``"axes needs ..."``) names its flag instead (:data:`FLAGS_OF_ARGUMENTS`)."""
+    name (``"t_final: ..."``, ``"axes needs ..."``) names its flag instead (``flags``, by default
+    :data:`FLAGS_OF_ARGUMENTS`; a command whose library call has arguments of its own passes its table)."""
     msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-    for name, flag in FLAGS_OF_ARGUMENTS.items():
+    for name, flag in (FLAGS_OF_ARGUMENTS if flags is None else flags).items():
         if msg.startswith((f"{name}:", f"{name} ")):
             return CLIError(flag + msg[len(name) :])
     return CLIError(msg)

@@ -3,14 +3,43 @@
 from __future__ import annotations
 
 import argparse
+import re
 import shlex
 import sys
 import time
 from pathlib import Path
 
-from .common import CLIError, nonnegative_int, parse_assignments, path_arg, positive_float, positive_int
+from .common import (
+    CLIError,
+    flag_error,
+    nonnegative_int,
+    parse_assignments,
+    path_arg,
+    positive_float,
+    positive_int,
+)
 from .options import STATE_OPTS, add_run_options, build_run
 from .sweep_options import reach_scheduler
+
+# The arguments that dipc.tuning's errors name -> the flags they come from (dipc.cli.common.flag_error),
+# one table per library call (``seed`` is --scenario-seed in make_scenarios, --seed in tune).
+SPACE_FLAGS = {"controller": "--controller", "bounds": "--bound", "bound": "--bound"}
+SCENARIO_FLAGS = {"n": "--scenarios", "seed": "--scenario-seed"}
+TUNE_FLAGS = {"seed": "--seed", "popsize": "--popsize", "sigma0": "--sigma0", "budget": "--budget", "out_dir": "--out"}
+COMPARE_FLAGS = {"tuned_dir": "--compare", "path": "--compare", "n": "--scenarios"}
+# tune's messages that name an argument again at their end, after a path: the library's words -> the flag's.
+_TAILS = (
+    (re.compile(r"; use another out_dir$"), "; use another --out"),
+    (re.compile(r"more than budget (\d+)$"), r"more than --budget \1"),
+)
+
+
+def tune_error(exc: Exception, flags: dict[str, str]) -> CLIError:
+    """A ``dipc.tuning`` error as the command line's: its arguments named as the flags in ``flags``."""
+    msg = str(flag_error(exc, flags))
+    for pattern, flag in _TAILS:
+        msg = pattern.sub(flag, msg)
+    return CLIError(msg)
 
 
 def register(sub) -> None:
@@ -154,15 +183,20 @@ def build_problem(args: argparse.Namespace):
         try:
             name, lo, hi = parse_bound(text)
         except ValueError as exc:
-            raise CLIError(str(exc)) from None
+            raise tune_error(exc, SPACE_FLAGS) from None
         bounds[name] = (lo, hi)
     try:
         cost = Cost(args.cost, **weights)
+    except ValueError as exc:
+        raise tune_error(exc, {"name": "--cost", **{w: f"--weight: {w}" for w in WEIGHT_NAMES}}) from None
+    try:
         space = make_space(controller, bounds)
+    except ValueError as exc:
+        raise tune_error(exc, SPACE_FLAGS) from None
+    try:
         scenarios = make_scenarios(args.scenarios, args.scenario_seed, plant=spec["params"], t_final=spec["t_final"])
     except ValueError as exc:
-        msg = str(exc)
-        raise CLIError(f"--{msg}" if msg.startswith("controller:") else msg) from None
+        raise tune_error(exc, SCENARIO_FLAGS) from None
     return Problem(
         space,
         cost,
@@ -189,7 +223,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         settings = optimiser_settings(args.seed, args.popsize, args.sigma0)
     except ValueError as exc:
-        raise CLIError(str(exc)) from None
+        raise tune_error(exc, TUNE_FLAGS) from None
     if args.chunk_size is not None and args.scheduler == "local":
         raise CLIError("--chunk-size: only with --scheduler tcp://HOST:PORT (locally a population is one batch call)")
     client, close = _connect(args.scheduler)
@@ -206,6 +240,8 @@ def run(args: argparse.Namespace) -> int:
             client=client,
             chunk_size=args.chunk_size,
         )
+    except ValueError as exc:
+        raise tune_error(exc, TUNE_FLAGS) from None
     finally:
         close()
     wall = time.perf_counter() - t0
@@ -241,7 +277,10 @@ def _compare(args: argparse.Namespace) -> int:
     t_final = 10.0 if args.t_final is None else args.t_final
     if args.t_final is not None:
         command += f" --t-final {t_final:g}"
-    path = write_comparison(src, out, command=command, scenarios=args.scenarios, t_final=t_final)
+    try:
+        path = write_comparison(src, out, command=command, scenarios=args.scenarios, t_final=t_final)
+    except ValueError as exc:
+        raise tune_error(exc, COMPARE_FLAGS) from None
     if not args.quiet:
         print(f"tuned vs tuned -> {path}", file=sys.stdout)
     return 0

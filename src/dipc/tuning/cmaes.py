@@ -12,7 +12,7 @@ every evaluation.  A run started with the same settings replays the history -- t
 asked for the same populations (seeded: cma's ``seed`` option is ``seed + 1``, since cma takes 0 as
 "random") and told the recorded costs, checking that each asked point equals the recorded one --
 then evaluates only what is missing.  So an interrupted run resumes where it stopped, a larger
-``--budget`` continues a finished one, and the same seed gives the same history.
+``budget`` continues a finished one, and the same seed gives the same history.
 """
 
 from __future__ import annotations
@@ -44,11 +44,11 @@ class TuneResult:
 
 def optimiser_settings(seed: int, popsize: int | None, sigma0: float) -> dict[str, Any]:
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**31 - 1:
-        raise ValueError(f"--seed must be an integer in [0, 2^31 - 1), got {seed!r}")
+        raise ValueError(f"seed must be an integer in [0, 2^31 - 1), got {seed!r}")
     if popsize is not None and (isinstance(popsize, bool) or not isinstance(popsize, (int, np.integer)) or popsize < 2):
-        raise ValueError(f"--popsize must be an integer >= 2, got {popsize!r}")
+        raise ValueError(f"popsize must be an integer >= 2, got {popsize!r}")
     if not (isinstance(sigma0, (int, float)) and math.isfinite(sigma0) and 0 < sigma0 <= 1):
-        raise ValueError(f"--sigma0 must be in (0, 1], got {sigma0!r}")
+        raise ValueError(f"sigma0 must be in (0, 1], got {sigma0!r}")
     return {"optimiser": "cma.CMAEvolutionStrategy", "seed": int(seed), "popsize": popsize, "sigma0": float(sigma0)}
 
 
@@ -59,7 +59,7 @@ def _check_settings(out: Path, settings: dict[str, Any]) -> None:
         if old != settings:
             diff = sorted(k for k in set(old) | set(settings) if old.get(k) != settings.get(k))
             raise ValueError(
-                f"--out: {out} holds a tuning run with other settings ({', '.join(diff)}); use another --out"
+                f"out_dir: {out} holds a tuning run with other settings ({', '.join(diff)}); use another out_dir"
             )
 
 
@@ -89,19 +89,22 @@ def tune(
     from ..progress import progress as bar_of
 
     if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or budget < 1:
-        raise ValueError(f"--budget must be a positive integer, got {budget!r}")
+        raise ValueError(f"budget must be a positive integer, got {budget!r}")
     opt = optimiser_settings(seed, popsize, sigma0)
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
-        raise ValueError(f"--out: {out} is not a directory")
+        raise ValueError(f"out_dir: {out} is not a directory")
     settings = {"problem": problem.describe(), **opt}
     settings = _roundtrip(settings)
     _check_settings(out, settings)
     space = problem.space
     hist_path = out / "history.csv"
-    old = read_history(hist_path, space.names) if hist_path.exists() else []
+    try:
+        old = read_history(hist_path, space.names) if hist_path.exists() else []
+    except ValueError as exc:
+        raise ValueError(f"out_dir: {exc}; use another out_dir") from None
     if len(old) > budget:
-        raise ValueError(f"--budget: {out} already holds {len(old)} evaluations, more than --budget {budget}")
+        raise ValueError(f"budget: {out} already holds {len(old)} evaluations, more than budget {budget}")
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "tune.json", settings)
 
@@ -120,7 +123,7 @@ def tune(
             r = old[len(rows) + i]
             if r["generation"] != gen or not _same(r["params"], c):
                 raise ValueError(
-                    f"--out: {hist_path} does not follow from these settings (row {r['evaluation']}); use another --out"
+                    f"out_dir: {hist_path} does not follow from these settings (row {r['evaluation']}); use another out_dir"
                 )
             fresh.append({"cost": r["cost"], "rejected": r["rejected"], "failed": r["failed"]})
         todo = cands[known:]

@@ -51,7 +51,7 @@ def load_controller(path: str | Path) -> tuple[ControllerBase, dict[str, Any]]:
     ctrl = dict(data.get("controller", {}))
     name = ctrl.pop("name", None)
     if name is None:
-        raise ValueError(f"--compare: {path} has no [controller] name")
+        raise ValueError(f"path: {path} has no [controller] name")
     model = DIPCParams.from_mapping({**data.get("plant", {}), **data.get("model", {})}, source=str(path))
     settings = {k: (",".join(str(x) for x in v) if isinstance(v, list) else str(v)) for k, v in ctrl.items()}
     header = [line[2:] for line in text.splitlines() if line.startswith("# ")]
@@ -151,10 +151,10 @@ def write_comparison(
     for name in TUNABLE:
         path = tuned_dir / f"{name}.toml"
         if not path.is_file():
-            raise ValueError(f"--compare: {path} is missing (the best.toml of 'dipc tune --controller {name}')")
+            raise ValueError(f"tuned_dir: {path} is missing (the best.toml of 'dipc tune --controller {name}')")
         tuned[name], info = load_controller(path)
         if tuned[name].name != name:
-            raise ValueError(f"--compare: {path} holds a {tuned[name].name!r} controller, not {name!r}")
+            raise ValueError(f"tuned_dir: {path} holds a {tuned[name].name!r} controller, not {name!r}")
         records[name] = info["header"]
     default = {name: make_controller(name) for name in TUNABLE}
     cfg = Config.make(quick=quick)

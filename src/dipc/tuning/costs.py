@@ -48,11 +48,11 @@ class Cost:
 
     def __post_init__(self) -> None:
         if self.name not in COSTS:
-            raise ValueError(f"--cost: unknown cost {self.name!r}; choose from {', '.join(COSTS)}")
+            raise ValueError(f"name: unknown cost {self.name!r}; choose from {', '.join(COSTS)}")
         for f in fields(self)[1:]:
             v = float(getattr(self, f.name))
             if not math.isfinite(v) or v < 0 or (f.name == "penalty" and v <= 0):
-                raise ValueError(f"--weight: {f.name} must be a finite number >= 0 (penalty > 0), got {v!r}")
+                raise ValueError(f"{f.name} must be a finite number >= 0 (penalty > 0), got {v!r}")
             object.__setattr__(self, f.name, v)
 
     def weights(self) -> dict[str, float]:

@@ -46,12 +46,12 @@ def write_history(path: Path, rows: list[dict[str, Any]], names: tuple[str, ...]
 
 
 def read_history(path: Path, names: tuple[str, ...]) -> list[dict[str, Any]]:
-    """The rows of ``history.csv``; ``ValueError`` (naming ``--out``) if its columns differ."""
+    """The rows of ``history.csv``; ``ValueError`` (naming the file) if its columns differ or a row is malformed."""
     with Path(path).open(newline="", encoding="utf-8") as fh:
         reader = csv.reader(fh)
         header = next(reader, None)
         if header != [*HISTORY_HEAD, *names]:
-            raise ValueError(f"--out: {path} has other columns than this tuning run; use another --out")
+            raise ValueError(f"{path} has other columns than this tuning run")
         rows = []
         for rec in reader:
             try:
@@ -67,7 +67,7 @@ def read_history(path: Path, names: tuple[str, ...]) -> list[dict[str, Any]]:
                     }
                 )
             except (ValueError, IndexError):
-                raise ValueError(f"--out: {path} has a malformed row {len(rows) + 2}; use another --out") from None
+                raise ValueError(f"{path} has a malformed row {len(rows) + 2}") from None
     return rows
 
 

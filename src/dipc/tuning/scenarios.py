@@ -117,9 +117,9 @@ def make_scenarios(
 ) -> ScenarioSet:
     """The documented scenario set (module docstring) around ``plant`` (default Table 1)."""
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"--scenarios must be a positive integer, got {n!r}")
+        raise ValueError(f"n must be a positive integer, got {n!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"--scenario-seed must be a non-negative integer, got {seed!r}")
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
     plant = DIPCParams() if plant is None else plant
     rng = np.random.default_rng(int(seed))
     x0s, plants, dists, reals, groups, labels = [], [], [], [], [], []

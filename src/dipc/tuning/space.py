@@ -211,19 +211,19 @@ class SearchSpace:
 def parse_bound(text: str) -> tuple[str, float, float]:
     """``NAME=LO:HI`` -> ``(name, lo, hi)``; ``ValueError`` on bad syntax."""
     if "=" not in text or ":" not in text.split("=", 1)[1]:
-        raise ValueError(f"--bound expects NAME=LOW:HIGH, got {text!r}")
+        raise ValueError(f"bound expects NAME=LOW:HIGH, got {text!r}")
     name, rng = text.split("=", 1)
     lo, hi = rng.split(":", 1)
     try:
         return name.strip(), float(lo), float(hi)
     except ValueError:
-        raise ValueError(f"--bound expects NAME=LOW:HIGH with numbers, got {text!r}") from None
+        raise ValueError(f"bound expects NAME=LOW:HIGH with numbers, got {text!r}") from None
 
 
 def make_space(base: ControllerBase, bounds: Mapping[str, tuple[float, float]] | None = None) -> SearchSpace:
     """The search space of ``base``'s law, with ``bounds`` overriding some default bounds.
 
-    Raises ``ValueError`` (naming ``--bound``) for an untunable controller, an unknown parameter,
+    Raises ``ValueError`` (naming ``controller`` or ``bounds``) for an untunable controller, an unknown parameter,
     bounds outside the law's limits, or a start (``base``'s values) outside the bounds.
     """
     user = isinstance(base, LawController)
@@ -241,16 +241,16 @@ def make_space(base: ControllerBase, bounds: Mapping[str, tuple[float, float]] |
         params = {p.name: p for p in SPACES[base.name]}
     for name, (lo, hi) in (bounds or {}).items():
         if name not in params:
-            raise ValueError(f"--bound: unknown parameter {name!r} for {base.name}; valid: {', '.join(params)}")
+            raise ValueError(f"bounds: unknown parameter {name!r} for {base.name}; valid: {', '.join(params)}")
         lim = (-math.inf, math.inf) if user and not params[name].log else _LAW_LIMITS.get(name, (0.0, math.inf))
         if not lim[0] < lo < hi < lim[1]:
-            raise ValueError(f"--bound: {name} needs {lim[0]:g} < LOW < HIGH < {lim[1]:g}, got [{lo:g}, {hi:g}]")
+            raise ValueError(f"bounds: {name} needs {lim[0]:g} < LOW < HIGH < {lim[1]:g}, got [{lo:g}, {hi:g}]")
         params[name] = replace(params[name], low=float(lo), high=float(hi))
     space = SearchSpace(base, tuple(params.values()))
     start = space.start()
     for p in space.params:
         if not p.low <= start[p.name] <= p.high:
             raise ValueError(
-                f"--bound: the start {p.name} = {start[p.name]:g} lies outside its bounds [{p.low:g}, {p.high:g}]"
+                f"bounds: the start {p.name} = {start[p.name]:g} lies outside its bounds [{p.low:g}, {p.high:g}]"
             )
     return space
