@@ -24,6 +24,7 @@ __all__ = [
     "Episode",
     "env_config",
     "draw_episode",
+    "draw_start",
     "observation_high",
 ]
 
@@ -150,6 +151,16 @@ def observation_high(track_limit: float | None) -> np.ndarray:
 def draw_episode(cfg: EnvConfig, rng: np.random.Generator, seed: int | None, state=None) -> Episode:
     """The draws that start an episode, in the order of :class:`Randomization`'s notes: the start
     (unless ``state`` is given), the episode's seed (``seed``, else one drawn), the randomisation."""
+    x, episode_seed = draw_start(cfg, rng, seed, state)
+    params, realism, values = cfg.params, cfg.realism, {}
+    if not cfg.randomization.is_empty:
+        draw = cfg.randomization.draw(rng, cfg.params, cfg.realism, cfg.dt)
+        params, realism, values = draw.params, draw.realism, draw.values
+    return Episode(x, episode_seed, params, realism, values, _episode_disturbance(cfg, episode_seed))
+
+
+def draw_start(cfg: EnvConfig, rng: np.random.Generator, seed: int | None, state=None) -> tuple[np.ndarray, int]:
+    """The first draws of :func:`draw_episode`: the start (``state`` if given) and the episode's seed."""
     if state is not None:
         x = np.array(state, dtype=np.float64)
         if x.shape != (6,) or not np.all(np.isfinite(x)):
@@ -159,12 +170,7 @@ def draw_episode(cfg: EnvConfig, rng: np.random.Generator, seed: int | None, sta
         x = cfg.initial_state + rng.uniform(-w, w, 6)
     else:
         x = cfg.initial_state + rng.uniform(-cfg.init_noise, cfg.init_noise, 6)
-    episode_seed = int(seed) if seed is not None else int(rng.integers(2**31 - 1))
-    params, realism, values = cfg.params, cfg.realism, {}
-    if not cfg.randomization.is_empty:
-        draw = cfg.randomization.draw(rng, cfg.params, cfg.realism, cfg.dt)
-        params, realism, values = draw.params, draw.realism, draw.values
-    return Episode(x, episode_seed, params, realism, values, _episode_disturbance(cfg, episode_seed))
+    return x, (int(seed) if seed is not None else int(rng.integers(2**31 - 1)))
 
 
 def _episode_disturbance(cfg: EnvConfig, seed: int) -> np.ndarray:

@@ -23,7 +23,7 @@ from gymnasium.vector.utils import batch_space
 from .. import kernels
 from ..tables import Status
 from . import rules
-from .config import draw_episode, env_config, observation_high
+from .config import draw_episode, draw_start, env_config, observation_high
 from .vector_step import reset_envs, step_envs
 
 __all__ = ["DIPCVectorEnv", "check_actions"]
@@ -210,7 +210,11 @@ class DIPCVectorEnv(VectorEnv):
         X0 = np.empty((m, 6))
         ep_seeds = np.empty(m, dtype=np.uint64)
         values: dict[str, np.ndarray] = {}
+        plain = states is None and cfg.randomization.is_empty and cfg.disturbance[0] != "name"
         for j, i in enumerate(ids):
+            if plain:  # draw_episode's draws without its records: the common case, faster
+                X0[j], ep_seeds[j] = draw_start(cfg, self._rngs[i], seeds[j])
+                continue
             ep = draw_episode(cfg, self._rngs[i], seeds[j], None if states is None else states[i])
             X0[j] = ep.x
             ep_seeds[j] = ep.seed
