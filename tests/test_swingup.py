@@ -164,3 +164,14 @@ def test_cli_swingup_bad_input(tmp_path, capsys, argv, message):
 def test_no_swingup_is_an_error_of_its_own():
     with pytest.raises(NoSwingUp, match="solver status"):
         plan_swingup(u_max=1.0, track_limit=0.05, segments=12)
+
+
+def test_packed_controllers_of_a_law_without_a_declared_length(controller):
+    """A law whose vector has no declared length (the plan's) in PackedControllers (the sweeps' form)
+    runs with its vectors' width, one by one, as the controller itself."""
+    from dipc.batch import PackedControllers
+
+    kw = {"t_final": 2.0, "u_max": 30.0, "track_limit": 1.0, "task": "swingup"}
+    a = simulate_batch(PackedControllers(SwingUp.law, controller.packed()), np.array([HANGING_X0]), **kw)
+    b = simulate_batch(controller, np.array([HANGING_X0]), **kw)
+    assert a.x_final.tobytes() == b.x_final.tobytes()

@@ -268,7 +268,8 @@ def _packed_arrays(laws, packed, kinds=None):
             )
     if cps.shape[0] != kinds.shape[0] and 1 not in (cps.shape[0], kinds.shape[0]):
         raise ValueError("controllers: kinds and packed disagree on N")
-    pairs = tuple((law, law.size) for law in laws)
+    # a law without a declared length (an MLP's weights, a swing-up's plan) takes the vectors' width
+    pairs = tuple((law, law.size or cps.shape[1]) for law in laws)
     return pairs, np.ascontiguousarray(kinds.astype(np.int64)), np.ascontiguousarray(cps)
 
 

@@ -163,6 +163,8 @@ def build_problem(args: argparse.Namespace):
     spec = build_run(args)
     if spec.get("realism") is not None:
         raise CLIError("[realism]: dipc tune draws the hardware effects from its scenario set (docs/tuning.md)")
+    if spec.get("task") not in (None, "balance"):
+        raise CLIError("--task: dipc tune tunes the balance task (its scenarios start near upright)")
     controller = spec["controller"]
     if controller.name == "none":
         raise CLIError("--controller is required (dbsmc, lqr or smc)")

@@ -5,14 +5,14 @@ off the track, no divergence) and, at ``t_final``, every state component lies wi
 upright at rest, the angles taken modulo 2 pi (:func:`dipc.tasks.wrap_angles`; a swing-up may end
 a turn away from where it started):
 
-=========  =======  =====================================================================
-component  band     why
-=========  =======  =====================================================================
-x0         1.0 m    the cart may rest away from 0 (a constant force moves its rest point)
-x0_dot     0.1 m/s  at rest
-phi1, phi2 0.05 rad upright
-phi*_dot   0.5 rad/s at rest
-=========  =======  =====================================================================
+==========  =========  =====================================================================
+component   band       why
+==========  =========  =====================================================================
+x0          1.0 m      the cart may rest away from 0 (a constant force moves its rest point)
+x0_dot      0.1 m/s    at rest
+phi1, phi2  0.05 rad   upright
+phi*_dot    0.5 rad/s  at rest
+==========  =========  =====================================================================
 
 The sweeps run 20 s by default, not 10 s: the paper's DB-SMC has a slow cart mode
 (``-0.206 +/- 0.223j``, a 2 % settling estimate of 19 s, docs/controllers.md), so after 10 s its
