@@ -12,8 +12,10 @@ action and returns its first observation with reward 0 and both flags False.
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
+import numba
 import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
@@ -31,6 +33,8 @@ __all__ = ["DIPCVectorEnv", "check_actions"]
 _LABELS = np.array([Status(c).label for c in range(4)])
 _REASONS = np.array([Status(c).reason for c in range(4)])
 _TERMS = ("alive", "angle", "position", "effort")
+#: The fewest envs a thread of the step gets (below it, fewer threads: a thread's start costs more).
+ENVS_PER_THREAD = 64
 #: The autoreset modes the vector env offers, by their names (``"next_step"``, ``"NextStep"``, ...).
 _MODES = {
     key: mode
@@ -123,6 +127,8 @@ class DIPCVectorEnv(VectorEnv):
         self._done = np.zeros(n, dtype=bool)
         self._rngs: list[np.random.Generator | None] = [None] * n
         self._started = False
+        self._pool: ThreadPoolExecutor | None = None
+        self._pool_size = 0
 
     def _packed(self, realism) -> np.ndarray:
         cfg = self.config
@@ -171,11 +177,10 @@ class DIPCVectorEnv(VectorEnv):
         succ = np.zeros(n, dtype=bool)
         ids = np.flatnonzero(skip)
         reset_info = self._reset_some(ids, out, [None] * ids.size, None) if ids.size else None
-        step_envs(
-            skip, a, self._X, self._U, self._K, self._MEM, self._BUF, self._SSEED, self._P, self._F, self._RP,
-            self._D, self._DLEN, (*self._static, self.max_episode_steps), self.config.weight_tuple, self._high,
-            out, codes, succ,
-        )  # fmt: skip
+        args = (skip, a, self._X, self._U, self._K, self._MEM, self._BUF, self._SSEED, self._P, self._F, self._RP,
+                self._D, self._DLEN, (*self._static, self.max_episode_steps), self.config.weight_tuple, self._high,
+                out, codes, succ)  # fmt: skip
+        self._run(args)
         obs = out[:, :6].copy()
         terminated, truncated = out[:, 7] != 0.0, out[:, 8] != 0.0
         done = terminated | truncated
@@ -204,6 +209,26 @@ class DIPCVectorEnv(VectorEnv):
         return infos
 
     # ---- internals ----
+    def _run(self, args) -> None:
+        """:func:`dipc.gym.vector_step.step_envs` over every env: one range of envs per thread
+        (``numba.get_num_threads()`` of them, at least :data:`ENVS_PER_THREAD` envs each), the
+        compiled step releasing the GIL; the calling thread runs the last range itself.  Threads
+        that wait block (no spinning), so a busy machine slows the step only by the time it takes."""
+        n = self.num_envs
+        threads = max(1, min(numba.get_num_threads(), n // ENVS_PER_THREAD))
+        if threads == 1:
+            step_envs(0, n, *args)
+            return
+        if self._pool is None or self._pool_size != threads:
+            if self._pool is not None:
+                self._pool.shutdown()
+            self._pool, self._pool_size = ThreadPoolExecutor(threads - 1, thread_name_prefix="dipc-vector"), threads
+        edges = np.linspace(0, n, threads + 1).astype(int)
+        jobs = [self._pool.submit(step_envs, edges[t], edges[t + 1], *args) for t in range(threads - 1)]
+        step_envs(edges[-2], edges[-1], *args)
+        for job in jobs:
+            job.result()
+
     def _reset_some(self, ids: np.ndarray, out: np.ndarray, seeds: list, states) -> dict:
         """Draw and start the episodes of envs ``ids`` (their observations into ``out``); their infos."""
         cfg, m = self.config, ids.size
@@ -268,7 +293,10 @@ class DIPCVectorEnv(VectorEnv):
         infos["randomization"], infos["_randomization"] = reset["randomization"], mask
 
     def close_extras(self, **kwargs: Any) -> None:
-        """Nothing to release (no windows, no processes)."""
+        """Stop the step's threads (no windows, no processes to release)."""
+        if self._pool is not None:
+            self._pool.shutdown()
+            self._pool = None
 
 
 def check_actions(actions, num_envs: int) -> np.ndarray:

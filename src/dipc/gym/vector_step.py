@@ -1,5 +1,5 @@
-"""The compiled step of :class:`dipc.gym.DIPCVectorEnv`: one control period of every env in one call,
-in parallel over the cores (numba ``prange``, without the GIL).
+"""The compiled step of :class:`dipc.gym.DIPCVectorEnv`: one control period of a range of envs in one
+call, without the GIL (the vector env runs one range on each of its threads, over the cores).
 
 Each env's period is :func:`dipc.loop.advance` and :meth:`dipc.loop.RealismLoop.measure` written
 with the same kernels in the same order (:func:`dipc.kernels.rk4_step3`,
@@ -20,7 +20,6 @@ import math
 from pathlib import Path
 
 import numpy as np
-from numba import prange
 
 from .. import kernels
 from ..engine.cache import jit, law_cache_dir
@@ -115,9 +114,10 @@ with law_cache_dir(f"gym-vector-{SOURCE_KEY}"):
         codes[i] = code
         succ[i] = rules.success(x)
 
-    @jit(parallel=True, nogil=True)
-    def step_envs(skip, actions, X, U, K, MEM, BUF, SSEED, P, F, RP, D, DLEN, cfg, W, HIGH, out, codes, succ):
-        """One period of every env ``i`` with ``not skip[i]``.
+    @jit(nogil=True)
+    def step_envs(lo, hi, skip, actions, X, U, K, MEM, BUF, SSEED, P, F, RP, D, DLEN, cfg, W, HIGH, out, codes, succ):
+        """One period of every env ``lo <= i < hi`` with ``not skip[i]`` (without the GIL: the vector
+        env runs a range of envs on each of its threads).
 
         ``actions`` (N,): finite; ``X`` (N, 6) the true states, ``U`` the actuators' forces, ``K``
         the periods done, ``MEM`` (N, 6) / ``BUF`` (N, d + 1, 6) / ``SSEED`` the sensors, ``P``
@@ -127,7 +127,7 @@ with law_cache_dir(f"gym-vector-{SOURCE_KEY}"):
         ``out`` (N, 16): the observation (0-5), reward, terminated, truncated, the four terms
         (9-12), force, disturbance, applied force; ``codes`` the failure codes, ``succ`` success.
         """
-        for i in prange(X.shape[0]):
+        for i in range(lo, hi):
             if not skip[i]:
                 _step_one(i, actions, X, U, K, MEM, BUF, SSEED, P, F, RP, D, DLEN, cfg, W, HIGH, out, codes, succ)
 
