@@ -224,3 +224,23 @@ def test_same_step_autoreset_is_sync_vector_envs():
     assert ends >= 3
     with pytest.raises(ValueError, match="autoreset_mode"):
         DIPCVectorEnv(num_envs=2, autoreset_mode="disabled")
+
+
+def test_threaded_step_is_the_single_env(monkeypatch):
+    """The step split over threads (one range of envs each) gives SyncVectorEnv's numbers."""
+    import numba
+
+    import dipc.gym.vector as vector
+
+    monkeypatch.setattr(vector, "ENVS_PER_THREAD", 1)
+    vec, sync = both(5, 50, realism=REALISM)
+    assert np.array_equal(vec.reset(seed=3)[0], sync.reset(seed=3)[0])
+    rng = np.random.default_rng(1)
+    for _ in range(80):
+        a = rng.uniform(-1, 1, (5, 1))
+        rv, rs = vec.step(a), sync.step(a)
+        for x, y in zip(rv[:4], rs[:4], strict=True):
+            assert np.array_equal(x, y)
+    assert vec.unwrapped._pool_size == (min(numba.get_num_threads(), 5) if numba.get_num_threads() > 1 else 0)
+    vec.close()
+    assert vec.unwrapped._pool is None
