@@ -35,6 +35,8 @@ _REASONS = np.array([Status(c).reason for c in range(4)])
 _TERMS = ("alive", "angle", "position", "effort")
 #: The fewest envs a thread of the step gets (below it, fewer threads: a thread's start costs more).
 ENVS_PER_THREAD = 64
+#: Ranges of envs per thread of the step (taken in turn, so a busy machine's slow thread does fewer).
+CHUNKS_PER_THREAD = 4
 #: The autoreset modes the vector env offers, by their names (``"next_step"``, ``"NextStep"``, ...).
 _MODES = {
     key: mode
@@ -210,10 +212,11 @@ class DIPCVectorEnv(VectorEnv):
 
     # ---- internals ----
     def _run(self, args) -> None:
-        """:func:`dipc.gym.vector_step.step_envs` over every env: one range of envs per thread
-        (``numba.get_num_threads()`` of them, at least :data:`ENVS_PER_THREAD` envs each), the
-        compiled step releasing the GIL; the calling thread runs the last range itself.  Threads
-        that wait block (no spinning), so a busy machine slows the step only by the time it takes."""
+        """:func:`dipc.gym.vector_step.step_envs` over every env, without the GIL, on
+        ``numba.get_num_threads()`` threads: the envs in :data:`CHUNKS_PER_THREAD` ranges per thread
+        (each of at least :data:`ENVS_PER_THREAD` envs) that the threads take in turn, so a thread
+        the machine holds up leaves its later ranges to the others; waiting threads block (no
+        spinning)."""
         n = self.num_envs
         threads = max(1, min(numba.get_num_threads(), n // ENVS_PER_THREAD))
         if threads == 1:
@@ -222,10 +225,10 @@ class DIPCVectorEnv(VectorEnv):
         if self._pool is None or self._pool_size != threads:
             if self._pool is not None:
                 self._pool.shutdown()
-            self._pool, self._pool_size = ThreadPoolExecutor(threads - 1, thread_name_prefix="dipc-vector"), threads
-        edges = np.linspace(0, n, threads + 1).astype(int)
-        jobs = [self._pool.submit(step_envs, edges[t], edges[t + 1], *args) for t in range(threads - 1)]
-        step_envs(edges[-2], edges[-1], *args)
+            self._pool, self._pool_size = ThreadPoolExecutor(threads, thread_name_prefix="dipc-vector"), threads
+        chunks = max(threads, min(threads * CHUNKS_PER_THREAD, n // ENVS_PER_THREAD))
+        edges = np.linspace(0, n, chunks + 1).astype(int)
+        jobs = [self._pool.submit(step_envs, edges[c], edges[c + 1], *args) for c in range(chunks)]
         for job in jobs:
             job.result()
 
