@@ -175,3 +175,10 @@ def test_packed_controllers_of_a_law_without_a_declared_length(controller):
     a = simulate_batch(PackedControllers(SwingUp.law, controller.packed()), np.array([HANGING_X0]), **kw)
     b = simulate_batch(controller, np.array([HANGING_X0]), **kw)
     assert a.x_final.tobytes() == b.x_final.tobytes()
+
+
+def test_a_warm_start_from_tighter_limits_never_does_worse():
+    tight = plan_swingup(u_max=25.0, track_limit=1.0, segments=12)
+    loose = plan_swingup(u_max=35.0, track_limit=1.0, segments=12, warm_start=tight.candidates)
+    assert any(c.label.endswith("(warm)") for c in loose.candidates)
+    assert loose.duration <= tight.duration + 1e-6

@@ -50,6 +50,17 @@ def _check_out(path: str) -> Path:
     return p
 
 
+def _nearest(spec, start, args) -> str:
+    """``; nearest limits that work: ...`` where a plan at both limits scaled up exists, else ``""``."""
+    from ..swingup.plan import nearest_limits
+    from ..swingup.study import DEFAULT_TRACK_LIMIT, DEFAULT_U_MAX
+
+    u_max, track = spec["u_max"] or DEFAULT_U_MAX, spec["track_limit"] or DEFAULT_TRACK_LIMIT
+    found = nearest_limits(spec["params"], start, u_max=u_max, track_limit=track, du_max=args.du_max_plan,
+                           objective=args.objective, duration=args.duration, segments=args.segments)  # fmt: skip
+    return "" if found is None else f"; nearest limits that work: --u-max {found[0]:g} --track-limit {found[1]:g}"
+
+
 def run(args: argparse.Namespace) -> int:
     from ..swingup.plan import NoSwingUp
     from ..swingup.study import DEFAULT_MARGIN, DEFAULT_TRACK_LIMIT, DEFAULT_U_MAX, run_swingup, write_swingup
@@ -78,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
             seed=args.seed, segments=args.segments, backend=spec["backend"], verbose=args.verbose,
         )  # fmt: skip
     except NoSwingUp as exc:
-        raise CLIError(str(exc)) from None
+        raise CLIError(str(exc) + _nearest(spec, start, args)) from None
     except ImportError as exc:
         raise CLIError(str(exc)) from None
     except ValueError as exc:

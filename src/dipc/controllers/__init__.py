@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from .base import Controller, ControllerBase, NoControl, ParamSpec
 from .dbsmc import DBSMC
+from .energy import EnergySwingUp
 from .law import Law, Param, law
 from .law_controller import LawController
 from .lqr import LQR, LQRDesign, lqr_design
@@ -31,6 +32,7 @@ __all__ = [
     "LQR",
     "MLP",
     "SwingUp",
+    "EnergySwingUp",
     "LQRDesign",
     "lqr_design",
     "SMC",

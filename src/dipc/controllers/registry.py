@@ -27,6 +27,7 @@ import numpy as np
 from ..params import DIPCParams
 from .base import ControllerBase, NoControl
 from .dbsmc import DBSMC
+from .energy import EnergySwingUp
 from .law import Law, describe_params, python_law
 from .law_controller import LawController, central_gain
 from .lqr import LQR
@@ -46,7 +47,8 @@ __all__ = [
 
 #: dipc's own controllers by name.
 CONTROLLERS: dict[str, type[ControllerBase]] = {
-    "dbsmc": DBSMC, "lqr": LQR, "smc": SMC, "mlp": MLP, "swingup": SwingUp, "none": NoControl,
+    "dbsmc": DBSMC, "lqr": LQR, "smc": SMC, "mlp": MLP, "swingup": SwingUp, "energy": EnergySwingUp,
+    "none": NoControl,
 }  # fmt: skip
 #: The entry-point group in which a package declares its laws.
 ENTRY_POINT_GROUP = "dipc.controllers"

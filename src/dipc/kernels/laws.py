@@ -17,7 +17,7 @@ from numba.extending import register_jitable
 
 from ..params import P_RIGID
 from .friction import friction_forces
-from .physics import eliminate, numerators, solve
+from .physics import eliminate, energy, numerators, solve
 
 
 @register_jitable
@@ -328,3 +328,37 @@ def swingup_law(t, y, p):
             e = wrap_angle(e)
         u -= p[ok + 6 * k + i] * e
     return u
+
+
+# energy swing-up packed layout: k_e [1/J], u_pump [N], k_x [N/m], k_v [N s/m], E_up [J], level,
+# S (36: the catch LQR's Lyapunov matrix), the catch LQR's vector (LQR_LEN), the model (P_RIGID)
+EN_KE, EN_UPUMP, EN_KX, EN_KV, EN_EUP, EN_LEVEL, EN_S = 0, 1, 2, 3, 4, 5, 6
+EN_CATCH = EN_S + 36
+EN_MODEL = EN_CATCH + LQR_LEN
+EN_LEN = EN_MODEL + P_RIGID
+
+
+@register_jitable
+def energy_law(t, y, p):
+    """Energy pumping through the cart, then the LQR catch: inside ``w' S w <= level`` (``w``: ``y``
+    with its angles modulo 2 pi) the catch LQR; elsewhere
+    ``u = u_pump clip(k_e (E_up - E), -1, 1) sign(x0_dot) - k_x x0 - k_v x0_dot``, which raises the
+    total energy ``E`` (:func:`dipc.kernels.energy` of the model) towards the upright's at rest while
+    the last two terms hold the cart near the centre (``sign(0) = +1``: the first push).  ``p``: see
+    ``EN_*`` (built by :class:`dipc.controllers.EnergySwingUp`)."""
+    w = (y[0], y[1], wrap_angle(y[2]), y[3], wrap_angle(y[4]), y[5])
+    v = 0.0
+    for i in range(6):
+        for j in range(6):
+            v += w[i] * p[EN_S + 6 * i + j] * w[j]
+    if v <= p[EN_LEVEL]:
+        u = 0.0
+        for i in range(6):
+            u -= p[EN_CATCH + LQR_K + i] * (w[i] - p[EN_CATCH + LQR_XREF + i])
+        return u  # lqr_law of the catch's vector, read in place (p may be a tuple: no slices)
+    o = EN_MODEL
+    P = (p[o], p[o + 1], p[o + 2], p[o + 3], p[o + 4], p[o + 5], p[o + 6], p[o + 7], p[o + 8], p[o + 9])
+    e = energy(y, P)
+    gain = min(1.0, max(-1.0, p[EN_KE] * (p[EN_EUP] - e)))
+    direction = 1.0 if y[1] >= 0.0 else -1.0
+    return p[EN_UPUMP] * gain * direction - p[EN_KX] * y[0] - p[EN_KV] * y[1]

@@ -13,7 +13,15 @@ from ..params import DIPCParams
 from ..tasks import HANGING_X0
 from .collocation import Collocation, Solution, casadi_dynamics
 
-__all__ = ["SwingUpPlan", "NoSwingUp", "plan_swingup", "homotopy_guesses", "resample", "open_loop_check"]
+__all__ = [
+    "SwingUpPlan",
+    "NoSwingUp",
+    "plan_swingup",
+    "nearest_limits",
+    "homotopy_guesses",
+    "resample",
+    "open_loop_check",
+]
 
 #: The guesses of each homotopy class: initial duration [s] and the first cart excursion (a
 #: fraction of the track, its sign the direction the cart moves first).
@@ -104,15 +112,18 @@ def _up(phi: float, direction: int) -> float:
 
 def plan_swingup(params: DIPCParams | None = None, start=HANGING_X0, *, u_max: float = 30.0,
                  track_limit: float = 1.0, du_max: float | None = None, objective: str = "time",
-                 duration: float | None = None, dt: float = 1e-3, segments: int = 60,
-                 verbose: bool = False) -> SwingUpPlan:  # fmt: skip
+                 duration: float | None = None, dt: float = 1e-3, segments: int = 40,
+                 warm_start=(), verbose: bool = False) -> SwingUpPlan:  # fmt: skip
     """Plan the swing-up from ``start`` to the upright at rest (the cart at 0) within the limits.
 
     Every homotopy class (the direction each link turns, :func:`homotopy_guesses`) is solved from
     its guesses; the plan is the best converged solve.  ``u_max`` [N], ``track_limit`` [m] (``|x0|``),
     ``du_max`` [N/s] (a slew limit, optional); ``objective`` ``"time"`` (minimum time) or
     ``"effort"`` (mean squared force over a fixed ``duration`` [s]); ``dt`` [s] the period of the
-    resampled plan; ``segments`` the collocation's.  :class:`NoSwingUp` when no solve converges.
+    resampled plan; ``segments`` the collocation's.  ``warm_start``: solutions (:class:`Solution`,
+    e.g. a neighbouring plan's ``candidates``) solved from as well, each in its own class (a
+    continuation in the limits: a plan at looser limits starts from one at tighter limits).
+    :class:`NoSwingUp` when no solve converges.
     """
     params = DIPCParams() if params is None else params
     _check(u_max, track_limit, du_max, objective, duration, dt, segments)
@@ -132,6 +143,21 @@ def plan_swingup(params: DIPCParams | None = None, start=HANGING_X0, *, u_max: f
             np.linspace(0, T_guess, 2 * segments + 1), guess, np.zeros(2 * segments + 1), T_guess, label
         )
         found.append(sol)
+    for w in warm_start:
+        if not w.converged or np.max(np.abs(w.x[0] - start)) > 1e-9:
+            continue
+        goal = np.zeros(6)
+        goal[2], goal[4] = w.x[-1][2], w.x[-1][4]
+        key = tuple(goal)
+        if key not in built:
+            built[key] = Collocation(params, start, goal, u_max=u_max, track_limit=track_limit, du_max=du_max,
+                                     objective=objective, duration=duration, segments=segments, verbose=verbose)  # fmt: skip
+        s_new = np.linspace(0.0, 1.0, 2 * segments + 1)
+        s_old = np.linspace(0.0, 1.0, w.x.shape[0])
+        gx = np.column_stack([np.interp(s_new, s_old, w.x[:, i]) for i in range(6)])
+        gu = np.interp(s_new, s_old, w.u)
+        T_guess = w.T if duration is None else duration
+        found.append(built[key].solve(s_new * T_guess, gx, gu, T_guess, f"{w.label.split(' (')[0]} (warm)"))
     wall = time.perf_counter() - t0
     ok = [s for s in found if s.converged]
     if not ok:
@@ -144,6 +170,22 @@ def plan_swingup(params: DIPCParams | None = None, start=HANGING_X0, *, u_max: f
     return SwingUpPlan(
         best, tuple(found), float(u_max), float(track_limit), du_max, objective, float(dt), t, x, u, wall
     )
+
+
+#: The factors on both limits that :func:`nearest_limits` tries, in order.
+LIMIT_SCALES = (1.5, 2.0, 3.0)
+
+
+def nearest_limits(params=None, start=HANGING_X0, *, u_max: float, track_limit: float, **kw):
+    """The first of ``u_max`` and ``track_limit`` both times :data:`LIMIT_SCALES` at which
+    :func:`plan_swingup` finds a swing-up, as ``(u_max, track_limit)``, or ``None``."""
+    for f in LIMIT_SCALES:
+        try:
+            plan_swingup(params, start, u_max=f * u_max, track_limit=f * track_limit, **kw)
+        except NoSwingUp:
+            continue
+        return f * u_max, f * track_limit
+    return None
 
 
 def _check(u_max, track_limit, du_max, objective, duration, dt, segments) -> None:
