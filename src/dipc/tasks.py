@@ -50,7 +50,7 @@ def wrap_angles(x) -> np.ndarray:
     """A copy of the state(s) ``x`` (``(..., 6)``) with ``phi1`` and ``phi2`` taken modulo 2 pi to
     ``[-pi, pi]``; an angle already there is kept bit for bit.
 
-    >>> wrap_angles([0.5, 0.0, 2 * math.pi + 0.01, 0.0, -math.pi, 0.0]).round(3).tolist()
+    >>> wrap_angles([0.5, 0.0, 2 * math.pi + 0.01, 0.0, -3 * math.pi, 0.0]).round(3).tolist()
     [0.5, 0.0, 0.01, 0.0, 3.142, 0.0]
     """
     out = np.array(x, dtype=np.float64, copy=True)
