@@ -30,7 +30,7 @@ def dbsmc_by_hand(x, c: DBSMC, model: dipc.DIPCParams) -> float:
     sd1 = c.c1 * (e1 - zD1) + x[3]  # eq. 21
     zD2 = _sat(sd1 / c.Dz2) * c.zu2  # eq. 24
     sd2 = c.c2 * (e2 - zD2) + x[5]  # eq. 23
-    f, g = dipc.affine_terms(x, model)
+    f, g = dipc.model.affine_terms(x, model)
     f2, g2 = f[2], g[2]
     sw = _sat(sd2 / c.Delta) if c.Delta > 0 else float(np.sign(sd2))
     return (-f2 - e2 - c.c2 * x[5]) / g2 + (0.0 - c.c3 * sd2) / g2 - c.C * sw / g2  # eq. 25
@@ -48,7 +48,7 @@ STATES = [
 @pytest.mark.parametrize("Delta", [5.0, 0.0, 0.5])
 def test_dbsmc_matches_paper_equations(x, Delta):
     c = DBSMC(Delta=Delta)
-    assert abs(dipc.affine_terms(x, P)[1][2]) > c.g2_min  # guard inactive at these states
+    assert abs(dipc.model.affine_terms(x, P)[1][2]) > c.g2_min  # guard inactive at these states
     assert c(0.0, x) == pytest.approx(dbsmc_by_hand(x, c, P), rel=1e-12, abs=1e-12)
 
 
@@ -114,7 +114,7 @@ def test_g2_guard_no_nan_no_inf_bounded():
         assert np.isfinite(u)
         s = c.signals(x)
         if abs(s["g2"]) < c.g2_min:
-            f2 = dipc.affine_terms(x, P)[0][2]
+            f2 = dipc.model.affine_terms(x, P)[0][2]
             num = -f2 - s["e2"] - c.c2 * x[5] - c.c3 * s["s_d2"] - c.C * _sat(s["s_d2"] / c.Delta)
             assert abs(u) == pytest.approx(abs(num) / c.g2_min, rel=1e-12)
     # exactly at the root: g2 = 0 is finite too
@@ -134,7 +134,7 @@ def test_g2_sign_matches_closed_form_cofactor():
     """g2 = (rho2 rho5 cos(phi1) cos(phi1-phi2) - rho3 rho4 cos(phi2)) / det D at rest."""
     r1, r2, r3, r4, r5, r6 = P.rho
     for phi1, phi2 in [(0.0, 0.0), (0.2, 0.1), (0.4, 0.1), (-0.3, 0.2)]:
-        D = dipc.mass_matrix(phi1, phi2, P)
+        D = dipc.model.mass_matrix(phi1, phi2, P)
         cof = r2 * r5 * np.cos(phi1) * np.cos(phi1 - phi2) - r3 * r4 * np.cos(phi2)
         assert float(g2_at(phi1, phi2, P)) == pytest.approx(cof / np.linalg.det(D), rel=1e-10)
 
@@ -203,7 +203,7 @@ def test_lqr_law_and_riccati():
     c = LQR()
     x = STATES[1]
     assert c(0.0, x) == pytest.approx(-float(c.K @ x), rel=1e-13)
-    A, B = dipc.linearize(P)
+    A, B = dipc.model.linearize(P)
     S = c.design.S
     Q, R = np.diag(c.Q), c.R
     residual = A.T @ S + S @ A - S @ B @ B.T @ S / R + Q
@@ -230,7 +230,7 @@ def test_lqr_settings_and_errors():
 
 def test_smc_surface_has_requested_sliding_poles():
     c = SMC(poles=(-1.0, -2.0, -3.0, -4.0, -5.0))
-    A, B = dipc.linearize(P)
+    A, B = dipc.model.linearize(P)
     assert float(c.S @ B[:, 0]) == pytest.approx(1.0, rel=1e-10)
     ev = np.sort(sliding_eigenvalues(c.S, P).real)
     np.testing.assert_allclose(ev, [-5, -4, -3, -2, -1], rtol=1e-6)
@@ -241,7 +241,7 @@ def test_smc_law_reaching_condition():
     c = SMC()
     for x in STATES[:3]:
         u = c(0.0, x)
-        xdot = dipc.dynamics(x, u, P)
+        xdot = dipc.model.dynamics(x, u, P)
         s = float(c.S @ x)
         assert float(c.S @ xdot) == pytest.approx(-c.lam * s - c.eta * _sat(s / c.phi), rel=1e-9, abs=1e-9)
 
@@ -252,7 +252,7 @@ def test_smc_validation():
     with pytest.raises(ValueError, match="poles needs 5"):
         SMC(poles=(-1.0, -2.0))
     with pytest.raises(ValueError, match="poles needs 5"):
-        ackermann_surface(*dipc.linearize(P), [-1.0])
+        ackermann_surface(*dipc.model.linearize(P), [-1.0])
 
 
 # ---------------------------------------------------------------- closed-loop analysis

@@ -11,6 +11,7 @@ import scipy.linalg as sl
 from scipy.integrate import solve_ivp
 
 import dipc
+from dipc import model
 from dipc.model import dissipated_power, friction_slope, friction_vector, power_input
 
 FRICTION = {"b0": 0.8, "b1": 0.004, "b2": 0.003, "cf0": 1.5, "cf1": 0.01, "cf2": 0.008}
@@ -23,7 +24,7 @@ def _grad_energy(x, p, eps=1e-6):
     for i in range(6):
         e = np.zeros(6)
         e[i] = eps
-        grad[i] = (dipc.energy(x + e, p) - dipc.energy(x - e, p)) / (2 * eps)
+        grad[i] = (model.energy(x + e, p) - model.energy(x - e, p)) / (2 * eps)
     return grad
 
 
@@ -61,7 +62,7 @@ def test_power_balance_with_friction(rng, make_params, make_state):
         if rng.uniform() < 0.3:
             x[[1, 3, 5]] *= 1e-2  # near rest (the Coulomb regularisation)
         u = rng.uniform(-30.0, 30.0)
-        terms = _grad_energy(x, p) * dipc.dynamics(x, u, p)
+        terms = _grad_energy(x, p) * model.dynamics(x, u, p)
         pd = dissipated_power(x, p)
         assert pd >= 0.0
         scale = np.sum(np.abs(terms)) + abs(u * x[1]) + pd
@@ -78,7 +79,7 @@ def test_joint2_friction_no_work_on_rigid_rotation(rng, params):
         u = rng.uniform(-10, 10)
         assert np.array_equal(friction_vector(x, p2), np.zeros(3))
         assert dissipated_power(x, p2) == 0.0
-        assert np.array_equal(dipc.dynamics(x, u, p2), dipc.dynamics(x, u, params))
+        assert np.array_equal(model.dynamics(x, u, p2), model.dynamics(x, u, params))
     # but it does work when the joint turns
     assert dissipated_power(np.array([0, 0, 0.1, 1.0, 0.1, 0.5]), p2) > 0.0
 
@@ -87,19 +88,19 @@ def test_energy_never_rises_unforced():
     """u = 0, friction on, a tumbling start: E(t) is non-increasing along an accurate solution."""
     p = dipc.DIPCParams(**FRICTION)
     x0 = np.array([0.0, 1.0, 2.5, -3.0, -2.0, 4.0])
-    sol = solve_ivp(lambda _t, y: dipc.dynamics(y, 0.0, p), (0.0, 5.0), x0, method="DOP853", rtol=1e-11, atol=1e-11)
+    sol = solve_ivp(lambda _t, y: model.dynamics(y, 0.0, p), (0.0, 5.0), x0, method="DOP853", rtol=1e-11, atol=1e-11)
     assert sol.success
     ts = np.linspace(0.0, 5.0, 2001)
     sol = solve_ivp(
-        lambda _t, y: dipc.dynamics(y, 0.0, p), (0.0, 5.0), x0, method="DOP853", rtol=1e-11, atol=1e-11, t_eval=ts
+        lambda _t, y: model.dynamics(y, 0.0, p), (0.0, 5.0), x0, method="DOP853", rtol=1e-11, atol=1e-11, t_eval=ts
     )
-    E = np.array([dipc.energy(x, p) for x in sol.y.T])
+    E = np.array([model.energy(x, p) for x in sol.y.T])
     assert np.all(np.diff(E) <= 1e-9), np.max(np.diff(E))
     assert E[-1] < E[0] - 1.0  # and it dissipates a lot
     # the frictionless plant conserves it (so the decrease is the friction's)
     p0 = p.without_friction()
-    sol0 = solve_ivp(lambda _t, y: dipc.dynamics(y, 0.0, p0), (0.0, 5.0), x0, method="DOP853", rtol=1e-11, atol=1e-11)
-    assert abs(dipc.energy(sol0.y[:, -1], p0) - dipc.energy(x0, p0)) < 1e-7
+    sol0 = solve_ivp(lambda _t, y: model.dynamics(y, 0.0, p0), (0.0, 5.0), x0, method="DOP853", rtol=1e-11, atol=1e-11)
+    assert abs(model.energy(sol0.y[:, -1], p0) - model.energy(x0, p0)) < 1e-7
 
 
 def _fd_jacobian(p, eps=1e-7):
@@ -107,16 +108,16 @@ def _fd_jacobian(p, eps=1e-7):
     for j in range(6):
         e = np.zeros(6)
         e[j] = eps
-        A[:, j] = (dipc.dynamics(e, 0.0, p) - dipc.dynamics(-e, 0.0, p)) / (2 * eps)
+        A[:, j] = (model.dynamics(e, 0.0, p) - model.dynamics(-e, 0.0, p)) / (2 * eps)
     return A
 
 
 @pytest.mark.parametrize("fr", [FRICTION, {"b0": 2.0, "b1": 0.02, "b2": 0.01}, {"cf0": 1.0, "cf2": 0.01}])
 def test_linearize_with_friction(params, fr):
     p = params.replace(**fr)
-    A, B = dipc.linearize(p)
+    A, B = model.linearize(p)
     np.testing.assert_allclose(A, _fd_jacobian(p), rtol=1e-6, atol=1e-6)
-    A0, B0 = dipc.linearize(params)
+    A0, B0 = model.linearize(params)
     assert np.array_equal(B, B0)
     assert np.array_equal(A[:, [0, 2, 4]], A0[:, [0, 2, 4]])  # friction only in the velocity columns
     assert not np.array_equal(A[:, [1, 3, 5]], A0[:, [1, 3, 5]])
@@ -125,7 +126,7 @@ def test_linearize_with_friction(params, fr):
 
 
 def test_linearize_without_friction_unchanged(params):
-    A, _ = dipc.linearize(params)
+    A, _ = model.linearize(params)
     assert not np.any(np.signbit(A[:, [1, 3, 5]]))  # no -0.0 from a zero friction term
 
 
@@ -136,7 +137,7 @@ def test_friction_stiffness_in_documented_range(params, rng):
     worst = 0.0
     for _ in range(500):
         a, b = rng.uniform(-np.pi / 2, np.pi / 2, 2)
-        lam = np.max(np.abs(sl.eigvals(friction_slope(p), dipc.mass_matrix(a, b, params))))
+        lam = np.max(np.abs(sl.eigvals(friction_slope(p), model.mass_matrix(a, b, params))))
         worst = max(worst, lam * 1e-3)
     assert 1.0 < worst <= 1.2
 

@@ -19,7 +19,7 @@ CONTROLLERS = ("dbsmc", "lqr", "smc")
 def test_statespace_equals_our_linearization(make_params, rng):
     for p in (dipc.DIPCParams(), make_params(rng)):
         sys = dc.linear_plant(p)
-        A, B = dipc.linearize(p)
+        A, B = dipc.model.linearize(p)
         assert isinstance(sys, control.StateSpace)
         assert np.array_equal(sys.A, A) and np.array_equal(sys.B, B)
         assert np.array_equal(sys.C, np.eye(6)) and np.array_equal(sys.D, np.zeros((6, 1)))
@@ -32,9 +32,9 @@ def test_nonlinear_plant_is_dipc_dynamics(rng, make_state):
     assert isinstance(sys, control.NonlinearIOSystem)
     for _ in range(5):
         x, u = make_state(rng), float(rng.uniform(-20, 20))
-        assert np.array_equal(sys.dynamics(0.0, x, np.array([u])), dipc.dynamics(x, u, p))
+        assert np.array_equal(sys.dynamics(0.0, x, np.array([u])), dipc.model.dynamics(x, u, p))
     lin = sys.linearize(np.zeros(6), [0.0])
-    A, B = dipc.linearize(p)
+    A, B = dipc.model.linearize(p)
     assert np.allclose(lin.A, A, atol=1e-6) and np.allclose(lin.B, B, atol=1e-9)
 
 

@@ -57,7 +57,7 @@ def test_dbsmc_one_division_form_equals_plain_form(rng):
         for _ in range(200):
             x = rng.uniform([-1, -1, -0.45, -2, -0.45, -2], [1, 1, 0.45, 2, 0.45, 2])
             s = c.signals(x)
-            f, g = dipc.affine_terms(x, c.model)
+            f, g = dipc.model.affine_terms(x, c.model)
             sw = np.clip(s["s_d2"] / Delta, -1, 1) if Delta > 0 else np.sign(s["s_d2"])
             w = -s["e2"] - c.c2 * x[5] - c.c3 * s["s_d2"] - c.C * sw
             g2 = g[2] if abs(g[2]) >= c.g2_min else math.copysign(c.g2_min, g[2])

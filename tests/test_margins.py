@@ -71,7 +71,7 @@ def test_unstable_closed_loop_has_no_margins():
 @pytest.mark.parametrize("name", CONTROLLERS)
 def test_gain_margins_are_where_eigenvalues_cross(name):
     ctrl = dipc.make_controller(name)
-    A, B = dipc.linearize(ctrl.model)
+    A, B = dipc.model.linearize(ctrl.model)
     K = ctrl.gain_at_upright()
     m = controller_margins(ctrl)
     assert m.stable and 0.0 < m.gain_lower < 1.0
@@ -108,7 +108,7 @@ def test_delay_margin_against_a_linear_delay_sweep(name):
     """The linear loop with an exact input delay (sampled at 0.1 ms) decays below the delay margin
     and grows above it."""
     ctrl = dipc.make_controller(name)
-    A, B = dipc.linearize(ctrl.model)
+    A, B = dipc.model.linearize(ctrl.model)
     tau = controller_margins(ctrl).delay_s
     assert 0.0 < tau < 1.0
     assert _delayed_linear_growth(A, B, ctrl.gain_at_upright(), 0.9 * tau) < 1.0

@@ -158,14 +158,14 @@ def test_derivation_matches_paper_structure(lagrange):
 def test_mass_matrix(lagrange, rng, make_params, make_state):
     for p, x, _ in _points(rng, make_params, make_state):
         ref = np.array(lagrange["D"](*_args(x, p)), dtype=float)
-        _close(dipc.mass_matrix(x[2], x[4], p), ref, "mass_matrix")
+        _close(dipc.model.mass_matrix(x[2], x[4], p), ref, "mass_matrix")
 
 
 def test_bias_terms(lagrange, rng, make_params, make_state):
     """C(q, qd) qd + G(q) equals the symbolic bias h(q, qd)."""
     for p, x, _ in _points(rng, make_params, make_state):
         qd = x[[1, 3, 5]]
-        ours = dipc.coriolis_matrix(x[2], x[3], x[4], x[5], p) @ qd + dipc.gravity_vector(x[2], x[4], p)
+        ours = dipc.model.coriolis_matrix(x[2], x[3], x[4], x[5], p) @ qd + dipc.model.gravity_vector(x[2], x[4], p)
         ref = np.array(lagrange["h"](*_args(x, p)), dtype=float).reshape(3)
         _close(ours, ref, "C qd + G")
 
@@ -173,16 +173,16 @@ def test_bias_terms(lagrange, rng, make_params, make_state):
 def test_dynamics_and_accelerations(lagrange, rng, make_params, make_state):
     for p, x, u in _points(rng, make_params, make_state):
         _, _, qdd, _, _ = _reference_qdd(lagrange, x, u, p)
-        xdot = dipc.dynamics(x, u, p)
+        xdot = dipc.model.dynamics(x, u, p)
         _close(xdot[[0, 2, 4]], x[[1, 3, 5]], "dynamics (kinematic rows)")
         _close(xdot[[1, 3, 5]], qdd, "dynamics (accelerations)")
-        _close(dipc.accelerations(x, u, p), qdd, "accelerations")
+        _close(dipc.model.accelerations(x, u, p), qdd, "accelerations")
 
 
 def test_affine_terms_model_and_kernels(lagrange, rng, make_params, make_state):
     for p, x, _ in _points(rng, make_params, make_state):
         _, _, _, f_ref, g_ref = _reference_qdd(lagrange, x, 0.0, p)
-        f, gv = dipc.affine_terms(x, p)
+        f, gv = dipc.model.affine_terms(x, p)
         _close(f, f_ref, "model.affine_terms f")
         _close(gv, g_ref, "model.affine_terms g")
         fk = kernels.affine_terms(x, p.as_array())
@@ -202,7 +202,7 @@ def test_state_derivative_kernel(lagrange, rng, make_params, make_state):
 def test_energy(lagrange, rng, make_params, make_state):
     for p, x, _ in _points(rng, make_params, make_state):
         ref = float(lagrange["E"](*_args(x, p)))
-        _close(dipc.energy(x, p), ref, "model.energy")
+        _close(dipc.model.energy(x, p), ref, "model.energy")
         _close(kernels.energy(x, p.as_array()), ref, "kernels.energy")
 
 
@@ -210,7 +210,7 @@ def test_table1_point(lagrange, params):
     """One deterministic point at Table 1 (so a failure is easy to reproduce by hand)."""
     x = np.array([0.1, -0.4, 0.3, 1.2, -0.2, -0.7])
     _, _, qdd, _, _ = _reference_qdd(lagrange, x, 3.0, params)
-    _close(dipc.dynamics(x, 3.0, params)[[1, 3, 5]], qdd, "Table 1 point")
+    _close(dipc.model.dynamics(x, 3.0, params)[[1, 3, 5]], qdd, "Table 1 point")
 
 
 def _random_friction(rng):
@@ -231,6 +231,6 @@ def test_friction_forces(lagrange, rng, make_params, make_state):
         _close(dipc.model.friction_vector(x, pf), Q, "friction_vector")
         D, h, _, _, _ = _reference_qdd(lagrange, x, u, p)
         qdd = np.linalg.solve(D, np.array([u, 0.0, 0.0]) - h + Q)
-        _close(dipc.accelerations(x, u, pf), qdd, "accelerations with friction")
+        _close(dipc.model.accelerations(x, u, pf), qdd, "accelerations with friction")
         f_ref = np.linalg.solve(D, -h + Q)
-        _close(dipc.affine_terms(x, pf)[0], f_ref, "affine_terms f with friction")
+        _close(dipc.model.affine_terms(x, pf)[0], f_ref, "affine_terms f with friction")

@@ -190,7 +190,7 @@ def test_actuator_lag_and_slew_limit_exact():
     run = dipc.simulate(push, np.zeros(6), t_final=0.1, realism=Realism(tau_u=tau), substeps=4, backend="numpy")
     impulse = 2.0 * (0.1 - tau * (1 - np.exp(-0.1 / tau)))
     x = run.x[-1]
-    p = dipc.mass_matrix(x[2], x[4], dipc.DIPCParams())[0] @ x[[1, 3, 5]]
+    p = dipc.model.mass_matrix(x[2], x[4], dipc.DIPCParams())[0] @ x[[1, 3, 5]]
     assert p == pytest.approx(impulse, rel=1e-9)
 
 
@@ -211,7 +211,7 @@ def test_friction_dissipates_along_rk4_runs(backend):
         p = dipc.DIPCParams(**fr)
         x0 = np.array([0.0, 1.0, 1.0, -3.0, -1.0, 4.0])
         run = dipc.simulate(None, x0, params=p, t_final=2.0, backend=backend)
-        E = np.array([dipc.energy(x, p) for x in run.x[: run.t.size]])
+        E = np.array([dipc.model.energy(x, p) for x in run.x[: run.t.size]])
         assert np.all(np.diff(E) <= 1e-9), (fr, np.max(np.diff(E)))
 
 

@@ -39,20 +39,20 @@ def _integrate(x, u, P, h, n, path):
 @pytest.mark.parametrize("path", ["numpy", "compiled"])
 def test_energy_conserved_unforced(params, path):
     """u = 0: 10 s at h = 1 ms of a tumbling motion, relative energy drift <= 1e-7."""
-    E0 = dipc.energy(TUMBLING, params)
+    E0 = dipc.model.energy(TUMBLING, params)
     x = _integrate(TUMBLING, 0.0, params.as_array(), 1e-3, 10_000, path)
     assert abs(x[2] - TUMBLING[2]) > 1.0  # it really moved through large angles
-    assert abs(dipc.energy(x, params) - E0) <= 1e-7 * abs(E0)
+    assert abs(dipc.model.energy(x, params) - E0) <= 1e-7 * abs(E0)
 
 
 def test_energy_work_balance_constant_force(params):
     """Constant force u: E(T) - E(0) = u (x0(T) - x0(0)) (the integral of u x0_dot)."""
     u = 4.0
-    E0 = dipc.energy(TUMBLING, params)
+    E0 = dipc.model.energy(TUMBLING, params)
     x = _integrate(TUMBLING, u, params.as_array(), 1e-3, 10_000, "numpy")
     work = u * (x[0] - TUMBLING[0])
     assert abs(work) > 1.0
-    assert abs((dipc.energy(x, params) - E0) - work) <= 1e-7 * (abs(E0) + abs(work))
+    assert abs((dipc.model.energy(x, params) - E0) - work) <= 1e-7 * (abs(E0) + abs(work))
 
 
 # ---------------------------------------------------------------- convergence order
@@ -67,7 +67,7 @@ def test_rk4_order_plant(params):
     """Error at t = 2 s against a tight DOP853 solution scales as h^4."""
     T = 2.0
     sol = solve_ivp(
-        lambda _t, y: dipc.dynamics(y, 0.0, params), (0.0, T), HANGING, method="DOP853", rtol=1e-13, atol=1e-13
+        lambda _t, y: dipc.model.dynamics(y, 0.0, params), (0.0, T), HANGING, method="DOP853", rtol=1e-13, atol=1e-13
     )
     ref = sol.y[:, -1]
     hs = np.array([0.01, 0.005, 0.0025, 0.00125])

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import dipc
+from dipc.batch import KernelDisturbance
 from dipc.cli import main
 from dipc.sweeps.benchmark import CRITERIA, BenchmarkResult, Criterion, benchmark, benchmark_runset, benchmark_scores
 from dipc.sweeps.success import Success
@@ -101,7 +102,7 @@ def test_force_noise_runs_are_the_seeded_kernel_noise():
     res = benchmark([dipc.LQR()], quick=True, criteria=["force-noise"], t_final=3.0)
     i = next(j for j, (lv, r) in enumerate(zip(res.table["level"], res.table["rep"])) if lv == 3 and r == 1)
     sigma = res.table["severity"][i]
-    d = dipc.KernelDisturbance(noise_std=sigma)
+    d = KernelDisturbance(noise_std=sigma)
     one = dipc.simulate_batch(dipc.LQR(), res.runset.x0[i], disturbance=d, seeds=[res.table["seed"][i]], t_final=3.0)
     assert one.x_final[0].tolist() == res.results[i, 2:8].tolist()
 

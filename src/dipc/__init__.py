@@ -7,9 +7,16 @@ reproduction.  State order everywhere: ``(x0, x0_dot, phi1, phi1_dot, phi2, phi2
 
 ``import dipc`` imports numpy and numba (the kernels are numba ``register_jitable`` functions that
 run as plain Python here) but compiles nothing; the compiled engine (:mod:`dipc.engine`) is
-loaded at the first compiled run, and :mod:`dipc.batch` (``simulate_batch``, ``BatchResult``,
-``KernelDisturbance``, ``PackedControllers``) at its first use; dipc's own modules import scipy
-only where they need it (numba itself may import parts of it).
+loaded at the first compiled run, and :mod:`dipc.batch` (``simulate_batch``, ``BatchResult``) at
+its first use; dipc's own modules import scipy only where they need it (numba itself may import
+parts of it).
+
+The top level holds what a user reaches for first: the plant's parameters, the controllers, the
+runs and their results.  The rest lives in its module: the model's matrices and linearization in
+:mod:`dipc.model` (``dipc.model.mass_matrix``, ``dipc.model.linearize``, ...), the controller
+registry and ``lqr_design`` in :mod:`dipc.controllers`, ``KernelDisturbance`` and
+``PackedControllers`` in :mod:`dipc.batch`.  Their old top-level names work for one release with
+a :class:`DeprecationWarning`.
 """
 
 from __future__ import annotations
@@ -17,7 +24,6 @@ from __future__ import annotations
 __version__ = "0.1.0"
 
 from .controllers import (
-    CONTROLLERS,
     DBSMC,
     LQR,
     SMC,
@@ -26,48 +32,23 @@ from .controllers import (
     NoControl,
     Param,
     law,
-    lqr_design,
     make_controller,
 )
-from .model import (
-    STATE_NAMES,
-    STATE_UNITS,
-    UPRIGHT,
-    accelerations,
-    affine_terms,
-    coriolis_matrix,
-    dynamics,
-    energy,
-    gravity_vector,
-    input_matrix,
-    linearize,
-    mass_matrix,
-)
+from .deprecation import moved_attribute
 from .params import DIPCParams
 from .realism import Realism
 from .simulate import SimResult, simulate, simulate_reference
-from .tables import PAPER_X0, Status, paper_x0
+from .tables import PAPER_X0, STATE_NAMES, Status, paper_x0
 
 __all__ = [
     "__version__",
     "DIPCParams",
     "Realism",
-    "dynamics",
     "simulate",
     "simulate_reference",
     "SimResult",
-    "mass_matrix",
-    "coriolis_matrix",
-    "gravity_vector",
-    "input_matrix",
-    "accelerations",
-    "affine_terms",
-    "energy",
-    "linearize",
-    "STATE_NAMES",
-    "STATE_UNITS",
-    "UPRIGHT",
-    "CONTROLLERS",
+    "simulate_batch",
+    "BatchResult",
     "DBSMC",
     "LQR",
     "SMC",
@@ -76,23 +57,38 @@ __all__ = [
     "LawController",
     "Param",
     "law",
-    "lqr_design",
     "make_controller",
-    "simulate_batch",
-    "BatchResult",
-    "KernelDisturbance",
-    "PackedControllers",
     "Status",
+    "STATE_NAMES",
     "PAPER_X0",
     "paper_x0",
 ]
 
-_LAZY = {
-    "simulate_batch",
-    "BatchResult",
-    "KernelDisturbance",
-    "PackedControllers",
-}  # dipc.batch loads the compiled engine
+_LAZY = {"simulate_batch", "BatchResult"}  # dipc.batch loads the compiled engine
+
+# Names that left the top level (issue 26); they work for one release with a DeprecationWarning.
+_MOVED = {
+    **dict.fromkeys(
+        (
+            "STATE_UNITS",
+            "UPRIGHT",
+            "accelerations",
+            "affine_terms",
+            "coriolis_matrix",
+            "dynamics",
+            "energy",
+            "gravity_vector",
+            "input_matrix",
+            "linearize",
+            "mass_matrix",
+        ),
+        "dipc.model",
+    ),
+    "CONTROLLERS": "dipc.controllers",
+    "lqr_design": "dipc.controllers",
+    "KernelDisturbance": "dipc.batch",
+    "PackedControllers": "dipc.batch",
+}
 
 
 def __getattr__(name: str):
@@ -100,4 +96,4 @@ def __getattr__(name: str):
         from . import batch
 
         return getattr(batch, name)
-    raise AttributeError(f"module 'dipc' has no attribute {name!r}")
+    return moved_attribute("dipc", _MOVED, name)

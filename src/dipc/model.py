@@ -156,7 +156,7 @@ def dynamics(x, u: float, params: DIPCParams) -> FloatArray:
     Examples
     --------
     >>> import numpy as np, dipc
-    >>> dipc.dynamics(np.zeros(6), 0.0, dipc.DIPCParams())
+    >>> dipc.model.dynamics(np.zeros(6), 0.0, dipc.DIPCParams())
     array([0., 0., 0., 0., 0., 0.])
     """
     x = np.asarray(x, dtype=np.float64)

@@ -4,7 +4,7 @@ dipc's loop is sampled: the controller reads a measurement every ``dt``, its com
 and with :class:`dipc.Realism` the measurement may be ``d`` periods old and the force may follow
 the command through a first-order lag ``tau_u``.  About the upright, in the linear zone of every
 sat(), a controller is ``u_cmd = K_u y`` (``K_u = controller.gain_at_upright()``), and the plant
-(friction included, :func:`dipc.linearize`) is ``x_dot = A x + B u_a``.  With the lag,
+(friction included, :func:`dipc.model.linearize`) is ``x_dot = A x + B u_a``.  With the lag,
 ``tau_u u_a_dot = u_cmd - u_a``: the augmented plant ``(x, u_a)`` is linear with the held input
 ``u_cmd``, so its exact ZOH discretization is ``z_{k+1} = Phi z_k + Gam u_cmd_k`` (matrix
 exponential of the augmented system).  The delay adds ``d`` past states to the state of the loop:

@@ -2,7 +2,7 @@
 
 * :func:`linear_plant`: the upright linearization ``(A, B)`` as a ``control.StateSpace`` with the
   six states as outputs;
-* :func:`nonlinear_plant`: the plant ``x_dot = F(x, u)`` (:func:`dipc.dynamics`) as a
+* :func:`nonlinear_plant`: the plant ``x_dot = F(x, u)`` (:func:`dipc.model.dynamics`) as a
   ``control.NonlinearIOSystem``, input the force ``u`` [N], outputs the state;
 * :func:`loop`: a controller's linearized loop broken at the plant input,
   ``L(s) = -K_u (sI - A)^{-1} B`` (negative-feedback convention, so ``control.feedback(L)`` is the
@@ -36,7 +36,7 @@ __all__ = ["linear_plant", "nonlinear_plant", "loop", "closed_loop", "controller
 
 
 def linear_plant(params: DIPCParams | None = None) -> control.StateSpace:
-    """``x_dot = A x + B u``, ``y = x`` about upright (:func:`dipc.linearize`), as a ``StateSpace``."""
+    """``x_dot = A x + B u``, ``y = x`` about upright (:func:`dipc.model.linearize`), as a ``StateSpace``."""
     A, B = linearize(DIPCParams() if params is None else params)
     return control.ss(
         A,
@@ -51,7 +51,7 @@ def linear_plant(params: DIPCParams | None = None) -> control.StateSpace:
 
 
 def nonlinear_plant(params: DIPCParams | None = None) -> control.NonlinearIOSystem:
-    """The nonlinear plant ``x_dot = F(x, u)`` (:func:`dipc.dynamics`), ``y = x``."""
+    """The nonlinear plant ``x_dot = F(x, u)`` (:func:`dipc.model.dynamics`), ``y = x``."""
     p = DIPCParams() if params is None else params
 
     def update(t, x, u, _params):
