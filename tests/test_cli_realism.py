@@ -79,3 +79,13 @@ def test_realism_toml_table(tmp_path, capsys):
     cfg.write_text("[realism]\nlag = 0.1\n")
     assert run_cli([*BASE, "--config", str(cfg), "--output", str(out2)]) == 2
     assert "lag" in capsys.readouterr().err
+
+
+def test_noise_without_seed_is_seed_0_as_documented(tmp_path):
+    out, out0 = tmp_path / "run.json", tmp_path / "run0.json"
+    argv = [*BASE, "--noise-std", "1e-4"]
+    assert run_cli([*argv, "--output", str(out)]) == 0
+    assert run_cli([*argv, "--seed", "0", "--output", str(out0)]) == 0
+    doc, doc0 = json.loads(out.read_text()), json.loads(out0.read_text())
+    assert doc["metadata"]["seed"] == 0 and doc["measured_phi1"] == doc0["measured_phi1"]
+    assert doc["measured_phi1"] != doc["phi1"]  # the noise is there

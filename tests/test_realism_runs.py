@@ -226,6 +226,19 @@ def test_bad_realism_arguments():
         simulate_batch(dipc.LQR(), X0, t_final=0.1, realism=Realism(noise_std=1e-3))
 
 
+@pytest.mark.parametrize("backend", ["numpy", "compiled"])
+def test_a_run_with_sensor_noise_needs_a_seed_as_a_batch_does(backend):
+    noisy = Realism(noise_std=1e-3)
+    with pytest.raises(ValueError, match=r"^seed is required for realism with noise_std > 0"):
+        dipc.simulate(dipc.LQR(), X0, t_final=0.1, realism=noisy, backend=backend)
+    assert dipc.simulate(dipc.LQR(), X0, t_final=0.1, realism=noisy, seed=0, backend=backend).seed == 0
+    # no noise the controller sees: no seed needed (differenced velocities drop the velocities' noise)
+    quiet = Realism(velocity="diff", noise_std=(0.0, 1e-3, 0.0, 1e-3, 0.0, 1e-3))
+    assert not quiet.has_noise and noisy.has_noise
+    assert dipc.simulate(dipc.LQR(), X0, t_final=0.1, realism=quiet, backend=backend).seed is None
+    simulate_batch(dipc.LQR(), X0, t_final=0.1, realism=quiet)  # the batch's rule is the same
+
+
 def test_metadata_and_json_record_the_realism():
     run = dipc.simulate(dipc.LQR(), X0, t_final=0.1, realism=ALL_ON, seed=2)
     meta = run.metadata()

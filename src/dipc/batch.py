@@ -106,8 +106,9 @@ def simulate_batch(
     task : {"balance", "swingup"}
         As :func:`dipc.simulate`, for every run of the batch (``settings["task"]``).
     seed : int, optional
-        Base seed of the per-run noise seeds (:func:`derive_seeds`); required when any
-        ``KernelDisturbance`` has ``noise_std > 0`` unless ``seeds`` is given.  The same meaning
+        Base seed of the per-run noise seeds (:func:`derive_seeds`); required when any run has
+        noise (a ``KernelDisturbance`` or a ``realism`` with ``noise_std > 0``) unless ``seeds`` is
+        given, the rule of :func:`dipc.simulate` (``ValueError`` naming ``seed``).  The same meaning
         as in :func:`dipc.simulate`: run 0 of a batch and ``dipc.simulate(..., seed=seed)`` get the
         same noise.
     seeds : array of N (or 1) uint64, optional

@@ -144,6 +144,16 @@ class Realism:
         )
 
     @property
+    def has_noise(self) -> bool:
+        """True when the measurement has random noise: a run needs a seed (:func:`dipc.simulate`).
+
+        With ``velocity="diff"`` only the positions' ``noise_std`` count (the velocities are
+        differenced from them), as in :meth:`packed`.
+        """
+        skip = (1, 3, 5) if self.velocity == "diff" else ()
+        return any(s > 0.0 for i, s in enumerate(self.noise_std) if i not in skip)
+
+    @property
     def is_ideal(self) -> bool:
         """True when every effect is off (the paper's loop)."""
         return not (self.has_actuator or self.has_sensor)

@@ -185,8 +185,9 @@ def simulate(
         The run's 64-bit noise seed, what ``seeds[i]`` is for run ``i`` of
         :func:`dipc.simulate_batch` (whose ``seed=S`` derives ``seeds = derive_seeds(S, N)``):
         ``simulate(..., seed=seeds[i])`` is that run, for the noise of a ``KernelDisturbance``
-        and of ``realism``'s sensor alike (default 0 for the sensor; a ``KernelDisturbance`` with
-        noise needs it).  Recorded in the result.
+        and of ``realism``'s sensor alike.  A run with noise (a ``KernelDisturbance`` or a
+        ``realism`` with ``noise_std > 0``) needs one, as in :func:`dipc.simulate_batch`
+        (``ValueError`` naming ``seed``); a run without noise ignores it.  Recorded in the result.
     record_every : int
         Store every ``record_every``-th sample and the last one (default 1: every sample), so
         that long runs fit in memory; the run itself steps every ``dt`` as always.  Metrics of the
@@ -236,6 +237,8 @@ def simulate(
         raise ValueError(f"realism must be a dipc.Realism, got {type(realism).__name__}")
     if realism is not None:
         realism.delay_periods(dt, n)  # the delay against dt and the run, before anything runs
+        if seed is None and realism.has_noise:
+            raise ValueError("seed is required for realism with noise_std > 0 (the sensor noise's seed)")
     extra = 0 if disturbance is None else n
     check_storage((n // record_every + 2) * _FLOATS_PER_SAMPLE + extra, _STORAGE_HINT)
     d = np.empty(0) if disturbance is None else sample_disturbance(disturbance, np.arange(n) * dt, seed, dt)
@@ -246,7 +249,7 @@ def simulate(
         why = "the compiled engine cannot be imported" if engine is None else "it needs a controller with a dipc.Law"
         raise ValueError(f"backend='compiled': {why} (or None); a plain Python callable runs with backend='numpy'")
     run = engine.simulate_one if compiled else simulate_numpy
-    noise_seed = 0 if seed is None else seed
+    noise_seed = 0 if seed is None else seed  # no noise drawn without a seed (checked above)
     xs, us, ucs, code, k_last, ys = run(
         controller, x, params, n, dt, substeps, d, u_max, track_limit, realism, noise_seed, record_every,
         fall_angle=fall,

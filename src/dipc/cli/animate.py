@@ -6,7 +6,7 @@ import argparse
 import copy
 
 from .common import CLIError, check_output_path, nonnegative_int, path_arg, positive_float, positive_int
-from .options import add_run_options, build_run
+from .options import add_run_options, build_run, run_seed
 
 #: Default frame rate of an animation [frames/s] (divides 100: exact GIF delays).
 DEFAULT_FPS = 25.0
@@ -126,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
         one.controller = name
         specs.append(build_run(one))
     check_animation_output(args.output, "--output", args.fps, args.speed, max(s["t_final"] for s in specs))
-    results = [simulate(s.pop("controller"), s.pop("x0"), seed=args.seed, **s) for s in specs]
+    results = [simulate(s.pop("controller"), s.pop("x0"), seed=run_seed(args.seed, s), **s) for s in specs]
     n = write_animation(results, args.output, args)
     if not args.quiet:
         runs = ", ".join(f"{r.controller} {r.status}" for r in results)

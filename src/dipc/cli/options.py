@@ -32,6 +32,7 @@ __all__ = [
     "load_config",
     "plant_from",
     "build_run",
+    "run_seed",
     "flag_type",
     "controller_from",
     "controller_list",
@@ -348,6 +349,15 @@ def build_run(args) -> dict[str, Any]:
     _record_every(spec, labels["record_every"])
     _check_realism(spec, src)
     return spec
+
+
+def run_seed(seed: int | None, spec: dict[str, Any]) -> int | None:
+    """The seed a run command passes to :func:`dipc.simulate`: ``--seed``; without it 0 (the
+    documented default of ``--seed``) for a run with sensor noise, which needs a seed, else None."""
+    realism = spec.get("realism")
+    if seed is None and realism is not None and realism.has_noise:
+        return 0
+    return seed
 
 
 def _check_realism(spec: dict[str, Any], src: _Source) -> None:

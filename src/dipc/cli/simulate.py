@@ -9,7 +9,7 @@ import numpy as np
 
 from .animate import add_animation_options, check_animation_output, write_animation
 from .common import check_output_path, nonnegative_int, path_arg
-from .options import add_run_options, build_run
+from .options import add_run_options, build_run, run_seed
 
 
 def register(sub) -> None:
@@ -64,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
         check_animation_output(args.animate, "--animate", args.fps, args.speed, spec["t_final"])
     controller = spec.pop("controller")
     x0 = spec.pop("x0")
-    result = simulate(controller, x0, seed=args.seed, **spec)
+    result = simulate(controller, x0, seed=run_seed(args.seed, spec), **spec)
     if args.output:
         write_run(result, args.output)
     if args.plot:
