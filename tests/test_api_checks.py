@@ -187,7 +187,7 @@ def test_status_code_reason_and_t_fail_agree_between_results():
     fall = dipc.simulate(None, [0, 0, 0.3, 0, 0, 0], t_final=3.0)
     assert fall.reason == "pendulum_fell" and fall.metadata()["reason"] == "pendulum_fell"
     ok = dipc.simulate(dipc.DBSMC(), X0, t_final=0.1)
-    assert ok.t_fail is None and ok.code == Status.OK and ok.success
+    assert ok.t_fail is None and ok.code == Status.OK and ok.completed
 
 
 def test_simulate_reference_has_simulate_defaults_and_the_fall_check():

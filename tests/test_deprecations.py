@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib
 import warnings
 
+import numpy as np
 import pytest
 
 import dipc
@@ -47,3 +48,16 @@ def test_a_moved_name_warns_and_is_its_modules_object(name):
 def test_an_unknown_name_is_still_an_attribute_error():
     with pytest.raises(AttributeError, match="no attribute 'no_such_name'"):
         dipc.no_such_name  # noqa: B018
+
+
+def test_completed_is_did_not_fail_and_success_its_old_name():
+    from dipc.batch import simulate_batch
+
+    ok, fell = (dipc.simulate(None, [0.0, 0.0, a, 0.0, 0.0, 0.0], t_final=t) for a, t in ((0.0, 0.1), (0.3, 3.0)))
+    assert ok.completed and not fell.completed
+    batch = simulate_batch(None, [[0.0, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.3, 0.0, 0.0, 0.0]], t_final=3.0)
+    assert batch.completed.tolist() == [True, False]
+    for res, want in ((fell, False), (batch, [True, False])):
+        with pytest.warns(DeprecationWarning, match=r"\.success is deprecated.*\.completed"):
+            old = res.success
+        assert np.array_equal(old, want)

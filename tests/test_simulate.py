@@ -110,7 +110,7 @@ def test_matches_dop853_reference(controller, paper_x0):
 @pytest.mark.parametrize("backend", ["numpy", "compiled"])
 def test_fell_when_pendulum_falls(backend):
     r = dipc.simulate(None, [0, 0, 0.1, 0, 0, 0], t_final=5.0, backend=backend)
-    assert r.status == "fell" and not r.success
+    assert r.status == "fell" and not r.completed
     ang = np.abs(r.x[:, [2, 4]]).max(axis=1)
     assert ang[-1] > math.pi / 2
     assert np.all(ang[:-1] <= math.pi / 2)

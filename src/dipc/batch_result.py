@@ -12,6 +12,7 @@ from numpy.typing import NDArray
 
 from . import engine
 from .batch_runs import BatchRuns
+from .deprecation import renamed_attribute
 from .tables import STATE_NAMES, STATUS_NAMES, Status
 
 __all__ = ["BatchResult", "collect", "threads"]
@@ -76,8 +77,11 @@ class BatchResult:
         return np.asarray([s.reason for s in Status])[self.code]
 
     @property
-    def success(self) -> NDArray[np.bool_]:
+    def completed(self) -> NDArray[np.bool_]:
+        """Per run: True when it did not fail (``code == 0``; ``SimResult.completed``)."""
         return self.code == 0
+
+    success = renamed_attribute("success", "completed")
 
     def summary(self, i: int) -> dict[str, Any]:
         """Run ``i`` as a dict: status, reason, t_fail (None if ok), final state and metrics

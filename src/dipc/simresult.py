@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .deprecation import renamed_attribute
 from .params import DIPCParams
 from .tables import STATE_INDEX, STATE_NAMES, Status
 
@@ -78,8 +79,15 @@ class SimResult:
     y: NDArray[np.float64] | None = None
 
     @property
-    def success(self) -> bool:
+    def completed(self) -> bool:
+        """True when the run did not fail (``code == Status.OK``, ``reason == "completed"``).
+
+        Whether it ended upright within bands is the sweeps' ``success``
+        (:class:`dipc.sweeps.success.Success`), another question.
+        """
         return self.code == Status.OK
+
+    success = renamed_attribute("success", "completed")
 
     @property
     def reason(self) -> str:
