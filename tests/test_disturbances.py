@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from dipc import DBSMC, simulate
+from dipc import disturbances as dist
 from dipc.disturbances import DISTURBANCES, make_disturbance, noise, pulse, sample_times, sinusoid
 
 
@@ -79,3 +80,24 @@ def test_sweep_pulse_trains_are_the_pulse_profile():
         np.testing.assert_array_equal(row, expected)
     assert got[0, 5] == 3.0 and got[0, 15] == 0.0  # [t_on, t_on + width) within 1e-9 s
     assert got[1, 16] == 0.0 and got[1, 15] == 2.0
+
+
+def test_the_engine_and_the_profiles_share_one_definition():
+    """The compiled disturbance and the numpy profiles are the formulas of dipc.kernels.disturbance:
+    the same samples bit for bit, edges a fraction of a nanosecond off the grid included."""
+    from dipc import engine
+
+    n, dt = 3000, 1e-3
+    t = np.arange(n) * dt
+    fields = engine.DIST_FIELDS
+    cases = (
+        ({"sin_amp": 1.3, "sin_freq": 2.0, "sin_phase": 0.3}, dist.sinusoid(t, amplitude=1.3, freq=2.0, phase=0.3)),
+        ({"bias": 2.0, "bias_t_on": 1.0000000000004}, dist.bias(t, value=2.0, t_on=1.0000000000004)),
+        ({"pulse_height": 5.0, "pulse_t_on": 0.9999999995, "pulse_width": 0.2},
+         dist.pulse(t, height=5.0, t_on=0.9999999995, width=0.2)),
+    )  # fmt: skip
+    for kw, profile in cases:
+        dp = np.zeros(len(fields))
+        for k, v in kw.items():
+            dp[fields.index(k)] = v
+        assert engine.disturbance_series(dp, 0, n, dt).tobytes() == profile.tobytes(), kw

@@ -33,6 +33,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .kernels.disturbance import bias_on, pulse_on, sinusoid_at
+
 __all__ = [
     "DISTURBANCES",
     "DEFAULTS",
@@ -61,7 +63,7 @@ def sinusoid(
 ) -> np.ndarray:
     """``amplitude * sin(2 pi freq t + phase)`` [N] (``seed`` unused, accepted for a uniform API)."""
     t = np.asarray(t, dtype=np.float64)
-    return amplitude * np.sin(2.0 * np.pi * freq * t + phase)
+    return sinusoid_at(t, amplitude, freq, phase)
 
 
 def noise(t, *, sigma: float = 1.0, cutoff: float = 5.0, order: int = 4, seed: int | None = 0) -> np.ndarray:
@@ -90,14 +92,13 @@ def noise(t, *, sigma: float = 1.0, cutoff: float = 5.0, order: int = 4, seed: i
 def bias(t, *, value: float = 1.0, t_on: float = 0.0, seed: int | None = None) -> np.ndarray:
     """Constant ``value`` [N] for ``t >= t_on``, 0 before."""
     t = np.asarray(t, dtype=np.float64)
-    return np.where(t >= t_on - 1e-12, value, 0.0)
+    return np.where(bias_on(t, t_on), value, 0.0)
 
 
 def pulse(t, *, height: float = 10.0, t_on: float = 5.0, width: float = 0.1, seed: int | None = None) -> np.ndarray:
     """Rectangular pulse of ``height`` [N] over ``[t_on, t_on + width)``."""
     t = np.asarray(t, dtype=np.float64)
-    eps = 1e-9
-    return np.where((t >= t_on - eps) & (t < t_on + width - eps), height, 0.0)
+    return np.where(pulse_on(t, t_on, width), height, 0.0)
 
 
 #: Registry: name -> profile function ``f(t, *, seed, **params)``.

@@ -1,7 +1,7 @@
 """Disturbance inside the kernel: the profiles of :mod:`dipc.disturbances` and counter-based noise.
 
 A per-run vector of :data:`DIST_FIELDS` gives ``d(t_k)`` as the sum of the profiles of
-:mod:`dipc.disturbances` (same formulas: ``sinusoid``, ``bias``, ``pulse``) plus white Gaussian
+:mod:`dipc.disturbances` (the formulas of :mod:`dipc.kernels.disturbance`: ``sinusoid``, ``bias``, ``pulse``) plus white Gaussian
 noise ``noise_std * z_k``.  ``z_k`` is counter-based, so it depends only on the run's 64-bit
 seed and on ``k`` (never on threads or on the order of runs): the first normal of pair ``k`` of
 :func:`dipc.kernels.noise.normal` (SplitMix64 outputs ``2k, 2k+1``, Box-Muller).
@@ -9,11 +9,10 @@ seed and on ``k`` (never on threads or on the order of runs): the first normal o
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from ..kernels import noise as _noise
+from ..kernels.disturbance import bias_on, pulse_on, sinusoid_at
 from .cache import jit
 
 __all__ = ["DIST_FIELDS", "DIST_LEN", "splitmix64", "normal", "disturbance", "disturbance_series"]
@@ -45,10 +44,10 @@ def disturbance(dp, seed, k, dt):
     t = k * dt
     d = 0.0
     if dp[0] != 0.0:  # dipc.disturbances.sinusoid
-        d += dp[0] * math.sin(2.0 * math.pi * dp[1] * t + dp[2])
-    if dp[3] != 0.0 and t >= dp[4] - 1e-12:  # dipc.disturbances.bias
+        d += sinusoid_at(t, dp[0], dp[1], dp[2])
+    if dp[3] != 0.0 and bias_on(t, dp[4]):  # dipc.disturbances.bias
         d += dp[3]
-    if dp[5] != 0.0 and t >= dp[6] - 1e-9 and t < dp[6] + dp[7] - 1e-9:  # dipc.disturbances.pulse
+    if dp[5] != 0.0 and pulse_on(t, dp[6], dp[7]):  # dipc.disturbances.pulse
         d += dp[5]
     if dp[8] != 0.0:
         d += dp[8] * _noise.normal(seed, k)
