@@ -32,13 +32,16 @@ def controller(plan):
     return SwingUp(trajectory=(plan.t, plan.x, plan.u))
 
 
-def test_collocation_model_is_dipc_dynamics():
-    p = dipc.DIPCParams()
+@pytest.mark.parametrize("plant", [{}, {"b0": 0.3, "b1": 0.01, "b2": 0.02}])
+def test_collocation_model_is_dipc_dynamics(plant):
+    p = dipc.DIPCParams(**plant)
     f = casadi_dynamics(p)
     rng = np.random.default_rng(3)
     for _ in range(20):
         x, u = rng.normal(size=6) * [0.5, 1, 3, 5, 3, 5], float(rng.normal() * 20)
         np.testing.assert_allclose(np.array(f(x, u)).reshape(-1), dipc.dynamics(x, u, p), rtol=1e-12, atol=1e-12)
+    with pytest.raises(ValueError, match="viscous friction only"):
+        casadi_dynamics(dipc.DIPCParams(cf0=0.1))
 
 
 def test_a_small_plan_converges_and_meets_its_limits():

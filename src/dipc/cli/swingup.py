@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from .common import CLIError, check_path, nonnegative_int, positive_float, positive_int
-from .options import STATE_OPTS, add_run_options, build_run
+from .options import STATE_OPTS, add_run_options, build_run, run_seed
 
 
 def register(sub) -> None:
@@ -33,7 +33,7 @@ def register(sub) -> None:
                    help="the tracked plan's fraction of --u-max and --track-limit (default 0.8)")  # fmt: skip
     p.add_argument("--catch", choices=("lqr", "dbsmc", "smc"), default="lqr", help="the stabiliser after the plan")
     p.add_argument("--segments", type=positive_int, default=40, help="collocation segments (default 40)")
-    p.add_argument("--seed", type=nonnegative_int, default=None, help="seed of the sensor noise (--noise-std)")
+    p.add_argument("--seed", type=nonnegative_int, default=None, help="seed of the sensor noise (--noise-std; default 0)")
     p.add_argument("--no-gif", action="store_true", help="skip the GIF")
     p.add_argument("--verbose", action="store_true", help="show IPOPT's own output")
     p.set_defaults(handler=run)
@@ -86,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
             objective=args.objective, duration=args.duration, margin=margin, catch=args.catch,
             model=spec["controller"].model if args.model_param else None, dt=spec["dt"],
             t_final=spec["t_final"] if args.t_final is not None else None, realism=spec.get("realism"),
-            seed=args.seed, segments=args.segments, backend=spec["backend"], verbose=args.verbose,
+            seed=run_seed(args.seed, spec), segments=args.segments, backend=spec["backend"], verbose=args.verbose,
         )  # fmt: skip
     except NoSwingUp as exc:
         raise CLIError(str(exc) + _nearest(spec, start, args)) from None

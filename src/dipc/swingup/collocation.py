@@ -3,8 +3,8 @@
 The vector field is :func:`dipc.kernels.derivative_t`, the function the compiled engine and the
 numpy loop step with, evaluated on CasADi symbols (its arithmetic is plain Python; only the sines
 and cosines are CasADi's), so the plan and the simulator cannot disagree on the physics (tested
-against :func:`dipc.dynamics`).  The plant's friction is left out of the plan (its Coulomb part is
-not smooth); the closed loop meets it as a disturbance.
+against :func:`dipc.dynamics`).  The design model's viscous friction is in the plan; Coulomb
+friction is not smooth and is refused.
 
 Discretisation (separated Hermite-Simpson, ``N`` segments of ``h = T / N``): states and force at
 the ``N + 1`` nodes and the ``N`` midpoints,
@@ -45,14 +45,20 @@ def _casadi():
 
 
 def casadi_dynamics(params: DIPCParams):
-    """``f(x, u)`` as a :class:`casadi.Function` (6 + 1 -> 6), the frictionless plant of ``params``."""
+    """``f(x, u)`` as a :class:`casadi.Function` (6 + 1 -> 6) of the plant ``params`` with its viscous
+    friction; a Coulomb coefficient is a ``ValueError`` (not smooth: the planner leaves it out)."""
     ca = _casadi()
+    F = None
+    if params.has_friction:
+        F = tuple(float(v) for v in params.friction())
+        if any(F[3:]):
+            raise ValueError("model: the swing-up planner takes viscous friction only (cf0, cf1, cf2 must be 0)")
     x = ca.SX.sym("x", 6)
     u = ca.SX.sym("u")
     P = tuple(float(v) for v in params.as_array())
     s1, c1, s2, c2 = ca.sin(x[2]), ca.cos(x[2]), ca.sin(x[4]), ca.cos(x[4])
     xs = [x[i] for i in range(6)]
-    dx = derivative_t(xs, u, P, s1, c1, s2, c2, s1 * c2 - c1 * s2, c1 * c2 + s1 * s2, None)
+    dx = derivative_t(xs, u, P, s1, c1, s2, c2, s1 * c2 - c1 * s2, c1 * c2 + s1 * s2, F)
     return ca.Function("f", [x, u], [ca.vertcat(*dx)])
 
 
