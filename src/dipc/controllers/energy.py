@@ -19,6 +19,7 @@ from .. import kernels
 from .base import ControllerBase, ParamSpec, check_positive
 from .law import Law
 from .lqr import LQR
+from .swingup import catch_set
 
 __all__ = ["EnergySwingUp"]
 
@@ -60,10 +61,8 @@ class EnergySwingUp(ControllerBase):
         return float(kernels.energy((0.0, 0.0, 0.0, 0.0, 0.0, 0.0), self.model.as_array()))
 
     def _pack(self) -> np.ndarray:
+        S, level = catch_set(self.model, self.catch_angle)
         catch = LQR(model=self.model)
-        S = catch.design.S
-        Si = np.linalg.inv(S)
-        level = min(self.catch_angle**2 / Si[i, i] for i in (2, 4))
         head = [self.k_e, self.u_pump, self.k_x, self.k_v, self.upright_energy, level]
         return np.concatenate([np.array(head), S.reshape(-1), catch.packed(), self.model.as_array()])
 

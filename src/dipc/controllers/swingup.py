@@ -29,7 +29,7 @@ from .base import ControllerBase, ParamSpec
 from .law import Law
 from .lqr import DEFAULT_Q, DEFAULT_R, LQR
 
-__all__ = ["SwingUp", "CATCHES", "PLAN_COLUMNS", "read_plan", "write_plan", "tvlqr", "jacobians"]
+__all__ = ["SwingUp", "CATCHES", "PLAN_COLUMNS", "read_plan", "write_plan", "tvlqr", "jacobians", "catch_set"]
 
 #: The stabilisers the swing-up hands over to, by their code in the parameter vector.
 CATCHES = ("lqr", "dbsmc", "smc")
@@ -70,6 +70,15 @@ def check_plan(t, x, u):
     if t[0] != 0.0 or dt <= 0 or np.max(np.abs(np.diff(t) - dt)) > 1e-9 * max(1.0, t[-1]):
         raise ValueError("plan: t must start at 0 and step uniformly")
     return t, x, u
+
+
+def catch_set(model, catch_angle: float) -> tuple[np.ndarray, float]:
+    """``(S, level)`` where a swing-up hands over: ``S`` the Riccati solution of dipc's LQR on
+    ``model`` and the largest ``level`` whose ellipsoid ``w' S w <= level`` keeps both angles within
+    ``catch_angle`` [rad] (``max |w_i| = sqrt(level (S^-1)_ii)`` on the ellipsoid)."""
+    S = LQR(model=model).design.S
+    Si = np.linalg.inv(S)
+    return S, float(min(catch_angle**2 / Si[i, i] for i in (2, 4)))
 
 
 def _field(X, U, model) -> np.ndarray:
@@ -166,11 +175,8 @@ class SwingUp(ControllerBase):
         return make_controller(self.catch, {}, self.model)
 
     def level(self) -> tuple[np.ndarray, float]:
-        """``(S, level)`` of the switch: the catch LQR's Riccati solution and the largest level whose
-        ellipsoid ``w' S w <= level`` keeps both angles within ``catch_angle``."""
-        S = LQR(model=self.model).design.S
-        Si = np.linalg.inv(S)
-        return S, float(min(self.catch_angle**2 / Si[i, i] for i in (2, 4)))
+        """``(S, level)`` of the switch (:func:`catch_set`)."""
+        return catch_set(self.model, self.catch_angle)
 
     def _pack(self) -> np.ndarray:
         t, x, u = self.trajectory

@@ -291,6 +291,18 @@ def wrap_angle(a):
 
 
 @register_jitable
+def catch_distance(y, p, o):
+    """``(w, w' S w)``: ``y`` with its angles modulo 2 pi, and its value of the catch's Lyapunov
+    function, ``S`` the 36 entries of ``p`` from ``o`` (row-major)."""
+    w = (y[0], y[1], wrap_angle(y[2]), y[3], wrap_angle(y[4]), y[5])
+    v = 0.0
+    for i in range(6):
+        for j in range(6):
+            v += w[i] * p[o + 6 * i + j] * w[j]
+    return w, v
+
+
+@register_jitable
 def _catch(t, w, p, o, lc):
     c = p[o : o + lc]
     kind = p[SW_CATCH]
@@ -310,11 +322,7 @@ def swingup_law(t, y, p):
     ``p``: see ``SW_*`` (built by :class:`dipc.controllers.SwingUp`)."""
     m = np.int64(p[SW_M])
     lc = np.int64(p[SW_LC])
-    w = (y[0], y[1], wrap_angle(y[2]), y[3], wrap_angle(y[4]), y[5])
-    v = 0.0
-    for i in range(6):
-        for j in range(6):
-            v += w[i] * p[SW_S + 6 * i + j] * w[j]
+    w, v = catch_distance(y, p, SW_S)
     k = np.int64(math.floor(t / p[SW_DT] + 1e-6))
     if k >= m - 1 or v <= p[SW_LEVEL]:
         return _catch(t, w, p, SW_HEAD, lc)
@@ -346,11 +354,7 @@ def energy_law(t, y, p):
     total energy ``E`` (:func:`dipc.kernels.energy` of the model) towards the upright's at rest while
     the last two terms hold the cart near the centre (``sign(0) = +1``: the first push).  ``p``: see
     ``EN_*`` (built by :class:`dipc.controllers.EnergySwingUp`)."""
-    w = (y[0], y[1], wrap_angle(y[2]), y[3], wrap_angle(y[4]), y[5])
-    v = 0.0
-    for i in range(6):
-        for j in range(6):
-            v += w[i] * p[EN_S + 6 * i + j] * w[j]
+    w, v = catch_distance(y, p, EN_S)
     if v <= p[EN_LEVEL]:
         u = 0.0
         for i in range(6):
