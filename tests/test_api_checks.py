@@ -140,7 +140,7 @@ def test_raw_parameter_arrays_get_the_checks_of_dipcparams(column, value, match)
         ({"u_max": "5"}, "u_max"),
         ({"track_limit": True}, "track_limit"),
         ({"substeps": True}, "substeps"),
-        ({"decimate": 1.0}, "decimate"),
+        ({"record_every": 1.0}, "record_every"),
         ({"n_runs": True}, "n_runs"),
         ({"seed": -3}, "seed"),
         ({"t_final": 1e308}, "t_final"),

@@ -125,7 +125,7 @@ def test_kernel_noise_seeded_and_equal_to_single_path():
         single = dipc.simulate(dipc.DBSMC(), PAPER_X0, t_final=0.5, disturbance=d, backend="numpy")
         assert np.max(np.abs(res.x[i] - single.x)) <= 1e-12
     assert not np.array_equal(res.x[0], res.x[1])
-    again = simulate_batch(dipc.DBSMC(), PAPER_X0, disturbance=dist, seed=7, n_runs=4, t_final=0.5, chunk=1)
+    again = simulate_batch(dipc.DBSMC(), PAPER_X0, disturbance=dist, seed=7, n_runs=4, t_final=0.5, chunk_size=1)
     np.testing.assert_array_equal(again.x_final, res.x_final)  # independent of chunking / threads
 
 
@@ -135,7 +135,7 @@ def test_noise_requires_seed():
 
 
 def test_decimation_and_shared_inputs():
-    res = simulate_batch(dipc.DBSMC(), PAPER_X0, n_runs=3, t_final=1.0, summaries_only=False, decimate=10)
+    res = simulate_batch(dipc.DBSMC(), PAPER_X0, n_runs=3, t_final=1.0, summaries_only=False, record_every=10)
     single = dipc.simulate(dipc.DBSMC(), PAPER_X0, t_final=1.0, backend="compiled")
     assert res.x.shape == (3, 101, 6) and res.t.shape == (101,)
     np.testing.assert_array_equal(res.t, single.t[::10])
@@ -145,7 +145,7 @@ def test_decimation_and_shared_inputs():
 
 def test_progress_callback():
     calls = []
-    simulate_batch(dipc.LQR(), _x0s(10), t_final=0.05, chunk=3, progress=lambda d, t: calls.append((d, t)))
+    simulate_batch(dipc.LQR(), _x0s(10), t_final=0.05, chunk_size=3, progress=lambda d, t: calls.append((d, t)))
     assert calls == [(3, 10), (6, 10), (9, 10), (10, 10)]
 
 
@@ -161,7 +161,7 @@ def test_initial_failure_and_divergence_codes():
     [
         ({"x0s": np.zeros(5)}, "x0s"),
         ({"x0s": np.zeros((2, 6)), "params": np.ones((3, 10))}, "disagree"),
-        ({"decimate": 7}, "decimate"),
+        ({"record_every": 7}, "record_every"),
         ({"u_max": -1.0}, "u_max"),
         ({"disturbance": np.zeros(3)}, "disturbance"),
         ({"t_final": -1.0}, "t_final"),
@@ -329,4 +329,22 @@ def test_lanes_argument_checked():
     with pytest.raises(ValueError, match="lanes"):
         simulate_batch(dipc.DBSMC(), PAPER_X0, t_final=0.1, lanes=0)
     with pytest.raises(ValueError, match="chunk"):
-        simulate_batch(dipc.DBSMC(), PAPER_X0, t_final=0.1, chunk=0)
+        simulate_batch(dipc.DBSMC(), PAPER_X0, t_final=0.1, chunk_size=0)
+
+
+def test_a_batch_records_its_controllers_plants_and_the_runs_settings_keys():
+    plants = [dipc.DIPCParams(), dipc.DIPCParams(m_c=2.0, b0=0.3)]
+    res = simulate_batch([dipc.LQR(), dipc.DBSMC()], PAPER_X0, params=plants, t_final=0.05)
+    one = dipc.simulate(dipc.DBSMC(), PAPER_X0, params=plants[1], t_final=0.05)
+    assert res.controller.tolist() == ["lqr", one.controller]
+    assert res.controller_params.shape[0] == 2 and res.controller_params[1, : dipc.DBSMC().packed().size].tolist() == (
+        dipc.DBSMC().packed().tolist()
+    )
+    rebuilt = [dipc.DIPCParams(**dict(zip(dipc.DIPCParams.field_names(), row))) for row in res.params]
+    assert rebuilt == plants
+    # the settings of a run under the same names (the batch adds its own)
+    assert set(one.settings) <= set(res.settings)
+    for key in ("integrator", "dt", "substeps", "t_final", "u_max", "track_limit", "task", "record_every", "backend"):
+        assert res.settings[key] == one.settings[key] or key == "backend", key
+    shared = simulate_batch(dipc.LQR(), PAPER_X0, n_runs=3, t_final=0.05)
+    assert shared.controller.tolist() == ["lqr"] and shared.params.shape == (1, 16)

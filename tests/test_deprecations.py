@@ -61,3 +61,73 @@ def test_completed_is_did_not_fail_and_success_its_old_name():
         with pytest.warns(DeprecationWarning, match=r"\.success is deprecated.*\.completed"):
             old = res.success
         assert np.array_equal(old, want)
+
+
+def test_simulate_batch_old_keywords_warn_and_mean_the_new_ones():
+    from dipc.batch import simulate_batch
+
+    x0 = [0.0, 0.0, 0.1, 0.0, 0.0, 0.0]
+    new = simulate_batch(dipc.LQR(), x0, t_final=0.1, summaries_only=False, record_every=10, chunk_size=1)
+    with pytest.warns(DeprecationWarning, match=r"simulate_batch\(decimate=\.\.\.\) is deprecated.*record_every="):
+        old = simulate_batch(dipc.LQR(), x0, t_final=0.1, summaries_only=False, decimate=10, chunk_size=1)
+    assert old.x.shape == new.x.shape == (1, 11, 6) and np.array_equal(old.x, new.x)
+    with pytest.warns(DeprecationWarning, match=r"simulate_batch\(chunk=\.\.\.\) is deprecated.*chunk_size="):
+        calls = []
+        simulate_batch(dipc.LQR(), [x0] * 3, t_final=0.1, chunk=1, progress=lambda d, t: calls.append(d))
+    assert calls == [1, 2, 3]
+    with pytest.raises(TypeError, match="both record_every= and its deprecated name decimate="):
+        simulate_batch(dipc.LQR(), x0, t_final=0.1, decimate=10, record_every=10)
+
+
+def test_the_sweeps_and_tuning_take_one_name_each(tmp_path):
+    from dipc.sweeps import roa_grid
+    from dipc.sweeps.runner import SweepDir, execute
+    from dipc.tuning.cmaes import tune
+    from dipc.tuning.problem import evaluate
+
+    ctrl = {"lqr": dipc.LQR()}
+    new = roa_grid(ctrl, shape=(2, 2), t_final=0.2, progress=False)
+    with pytest.warns(DeprecationWarning, match=r"roa_grid\(show_progress=\.\.\.\).*progress="):
+        old = roa_grid(ctrl, shape=(2, 2), t_final=0.2, show_progress=False)
+    assert np.array_equal(old.results, new.results, equal_nan=True)
+    d = SweepDir(tmp_path / "s", {"what": "test"})
+    d.open()
+    with pytest.warns(DeprecationWarning, match=r"execute\(out=\.\.\.\).*out_dir="):
+        execute(new.runset, out=d, progress=False)
+    assert any(d.chunk_dir.iterdir())  # the chunks went where out= said
+    for fn in (tune, evaluate):  # client= is scheduler= (the sweeps' name)
+        with pytest.raises(TypeError, match="both scheduler= and its deprecated name client="):
+            fn(None, 1, tmp_path, client=None, scheduler=None) if fn is tune else fn(
+                None, [], client=None, scheduler=None
+            )
+
+
+def test_sweep_results_one_summary_name_typed_columns_and_the_criterion():
+    from dipc.sweeps import roa_grid
+    from dipc.sweeps.benchmark import benchmark
+    from dipc.sweeps.montecarlo import Uncertainty, montecarlo
+    from dipc.sweeps.roa import roa_summary
+    from dipc.sweeps.success import Success
+
+    ctrls = {"lqr": dipc.LQR(), "none": dipc.NoControl()}
+    roa = roa_grid(ctrls, shape=(2, 3), t_final=0.5)
+    mc = montecarlo(ctrls, n=3, uncertainty=Uncertainty(mass=0.1), t_final=0.5)
+    bench = benchmark(ctrls, quick=True, criteria=["m_p1"], t_final=0.5)
+    for res in (roa, mc, bench):
+        code = res.column("code")
+        assert code.dtype == np.int8 and code.shape == (len(res.runset),)
+        assert np.array_equal(code, res.results[:, 0].astype(np.int8))
+        assert res.column("t_fail").dtype == np.float64
+        sl = res.per_controller(1)
+        assert set(res.runset.ctrl[sl]) == {1} and sl.stop - sl.start == len(res.runset) // 2
+        assert isinstance(res.success_criterion, Success)
+        with pytest.warns(DeprecationWarning, match=r"\.criterion is deprecated.*\.success_criterion"):
+            assert res.criterion is res.success_criterion
+        assert isinstance(res.summary(), dict)
+    with pytest.raises(ValueError, match="^name: unknown column"):
+        roa.column("nope")
+    with pytest.warns(DeprecationWarning, match=r"roa_summary\(res\) is deprecated"):
+        assert roa_summary(roa) == roa.summary()
+    with pytest.warns(DeprecationWarning, match=r"BenchmarkResult\.scores\(\) is deprecated"):
+        assert bench.scores() == bench.summary()
+    assert roa.summary()["controllers"]["none"]["successes"] == 0

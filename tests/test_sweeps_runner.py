@@ -22,7 +22,7 @@ def small_runset(**kw):
 def test_chunks_equal_one_batch_bit_for_bit():
     rs = small_runset()
     whole = run_chunk(rs, 0, len(rs))
-    parts = execute(rs, chunk_size=7, show_progress=False)
+    parts = execute(rs, chunk_size=7, progress=False)
     assert parts.shape == (40, len(RESULT_COLUMNS))
     np.testing.assert_array_equal(np.isnan(whole), np.isnan(parts))
     assert np.array_equal(np.nan_to_num(whole, nan=-7.0), np.nan_to_num(parts, nan=-7.0))
@@ -46,7 +46,7 @@ def test_resume_reads_chunks_and_runs_only_the_missing(tmp_path, monkeypatch):
 
     monkeypatch.setattr(runner_mod, "run_chunk", flaky)
     with pytest.raises(KeyboardInterrupt):
-        execute(rs, out=d, chunk_size=8, show_progress=False)
+        execute(rs, out_dir=d, chunk_size=8, progress=False)
     assert sorted(p.name for p in d.chunk_dir.iterdir()) == ["chunk-00000.npy", "chunk-00001.npy"]
     (d.chunk_dir / ".chunk-00002.npy.abc.tmp").write_bytes(b"partial")  # as a kill mid-write leaves
     monkeypatch.setattr(runner_mod, "run_chunk", real)
@@ -55,8 +55,8 @@ def test_resume_reads_chunks_and_runs_only_the_missing(tmp_path, monkeypatch):
     d2.open()
     assert d2.resuming
     assert not list(d2.chunk_dir.glob(".*.tmp"))
-    resumed = execute(rs, out=d2, chunk_size=8, show_progress=False)
-    fresh = execute(rs, chunk_size=8, show_progress=False)
+    resumed = execute(rs, out_dir=d2, chunk_size=8, progress=False)
+    fresh = execute(rs, chunk_size=8, progress=False)
     assert np.array_equal(np.nan_to_num(resumed, nan=-7.0), np.nan_to_num(fresh, nan=-7.0))
 
 
@@ -85,10 +85,10 @@ def test_foreign_directory_and_missing_parent(tmp_path):
 def test_dask_local_cluster_gives_the_same_numbers():
     distributed = pytest.importorskip("distributed")
     rs = small_runset()
-    local = execute(rs, chunk_size=9, show_progress=False)
+    local = execute(rs, chunk_size=9, progress=False)
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as c:
         with distributed.Client(c) as client:
-            on_dask = execute(rs, chunk_size=9, scheduler=client, show_progress=False)
+            on_dask = execute(rs, chunk_size=9, scheduler=client, progress=False)
     assert np.array_equal(np.nan_to_num(local, nan=-7.0), np.nan_to_num(on_dask, nan=-7.0))
 
 

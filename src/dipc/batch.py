@@ -8,7 +8,7 @@ numbers as ``dipc.simulate(..., backend="compiled")`` (the same compiled functio
 Every run is summarised on the fly -- status, failure time, final state and every metric of
 ``docs/metrics.md`` (as :func:`dipc.analysis.metrics.run_metrics` with the default signals) --
 so memory is ``O(N)`` for any horizon.  Full trajectories are kept only with
-``summaries_only=False`` (optionally every ``decimate``-th sample).
+``summaries_only=False`` (optionally every ``record_every``-th sample).
 
 The forms of each per-run argument are listed in :mod:`dipc.batch_inputs`.  Disturbances:
 ``None``; one array of ``n = round(t_final/dt)`` samples shared by all runs; an ``(N, n)`` array
@@ -42,6 +42,7 @@ from .batch_inputs import KernelDisturbance, PackedControllers, derive_seeds, st
 from .batch_numpy import numpy_runs
 from .batch_result import BatchResult, collect
 from .batch_runs import BatchRuns, check_bands, gather_runs
+from .deprecation import renamed_keywords
 from .runargs import Note, check_count, check_horizon, check_storage
 from .tables import STATE_NAMES, STATUS_NAMES
 from .tasks import DEFAULT_TASK, check_task, fall_angle
@@ -57,6 +58,7 @@ __all__ = [
 ]
 
 
+@renamed_keywords(decimate="record_every", chunk="chunk_size")
 def simulate_batch(
     controllers,
     x0s,
@@ -73,10 +75,10 @@ def simulate_batch(
     seeds=None,
     n_runs: int | None = None,
     summaries_only: bool = True,
-    decimate: int = 1,
+    record_every: int = 1,
     bands: Sequence[float] | None = None,
     progress: bool | Callable[[int, int], None] = False,
-    chunk: int | None = None,
+    chunk_size: int | None = None,
     lanes: int | None = None,
     realism=None,
 ) -> BatchResult:
@@ -119,15 +121,17 @@ def simulate_batch(
     summaries_only : bool
         True (default): no trajectories, ``O(N)`` memory.  False: also ``t, x, u``; refused above
         :data:`dipc.runargs.MAX_STORED_FLOATS` stored floats (the message says how much it needs).
-    decimate : int
-        Keep every ``decimate``-th sample of the trajectories (``n`` must be a multiple).
+    record_every : int
+        Keep every ``record_every``-th sample of the trajectories (``n`` must be a multiple; the
+        name of :func:`dipc.simulate`'s argument).  ``decimate=`` is its deprecated name (one
+        release, with a ``DeprecationWarning``).
     bands : 3 floats, optional
         Settling bands of x0, phi1, phi2 (default :data:`dipc.tables.DEFAULT_BANDS`).
     progress : bool or callable ``(done, total)``
         A progress bar on stderr (True) or a callback, updated per chunk of runs.
-    chunk : int, optional
+    chunk_size : int, optional
         Runs per call into the parallel kernel, and per progress update (default: about 1/100 of N,
-        at least 1024).
+        at least 1024; the name of the sweeps' argument).  ``chunk=`` is its deprecated name.
     lanes : int, optional
         Summaries only: runs advanced together in lock step, so that the step vectorises across
         runs; a lane whose run ends takes the next run (default :data:`dipc.engine.LANES` = 16);
@@ -142,6 +146,7 @@ def simulate_batch(
     Returns
     -------
     BatchResult
+        The conventions of a run's result (``docs/run-results.md``): a failure is data, per run.
 
     Raises
     ------
@@ -150,9 +155,9 @@ def simulate_batch(
     """
     n = check_horizon(t_final, dt)
     substeps = check_count("substeps", substeps)
-    decimate = check_count("decimate", decimate)
+    decimate = check_count("record_every", record_every)
     if n % decimate:
-        raise ValueError(f"decimate ({decimate}) must divide the number of control periods ({n})")
+        raise ValueError(f"record_every ({decimate}) must divide the number of control periods ({n})")
     lanes = engine.LANES if lanes is None else check_count("lanes", lanes)
     runs = gather_runs(
         controllers, x0s, params, disturbance, u_max, track_limit, seed, seeds, n_runs, n, realism, dt, substeps
@@ -160,7 +165,7 @@ def simulate_batch(
     runs.bands = check_bands(bands)
     runs.task = check_task(task)
     summ, xs, us = _allocate(runs.N, n, decimate, summaries_only)
-    chunk = max(1024, -(-runs.N // 100)) if chunk is None else check_count("chunk", chunk)
+    chunk = max(1024, -(-runs.N // 100)) if chunk_size is None else check_count("chunk_size", chunk_size)
     _run_chunks(runs, n, dt, substeps, decimate, summ, xs, us, chunk, lanes, progress)
     return collect(runs, summ, xs, us, n, dt, substeps, decimate, u_max, track_limit, lanes, summaries_only)
 
@@ -171,7 +176,7 @@ def _allocate(N: int, n: int, decimate: int, summaries_only: bool):
     if not summaries_only:
         check_storage(
             float(N) * m * (len(STATE_NAMES) + 1),
-            "use summaries_only=True (per-run summaries at any horizon), a larger decimate, or fewer runs",
+            "use summaries_only=True (per-run summaries at any horizon), a larger record_every, or fewer runs",
         )
     check_storage(float(N) * engine.NSUMMARY, "run fewer runs per call")
     summ = np.empty((N, engine.NSUMMARY))

@@ -22,6 +22,10 @@ __all__ = ["BatchResult", "collect", "threads"]
 class BatchResult:
     """Outcome of :func:`dipc.simulate_batch` (``N`` runs).
 
+    Per run, what :class:`dipc.SimResult` holds of one run, as arrays, under the same names; the
+    conventions both follow (a failure as data, NaN where a run has no value, the ``settings``
+    keys, the record of controller and plant) are in ``docs/run-results.md``.
+
     Attributes
     ----------
     code : ndarray of int8, (N,)
@@ -40,11 +44,26 @@ class BatchResult:
         :meth:`summary` gives ``None``).
     t, x, u : ndarray or None
         With ``summaries_only=False``: sample times ``(m,)``, states ``(N, m, 6)`` and applied
-        force ``(N, m)`` at every ``decimate``-th sample; NaN after a run's failure.
+        force ``(N, m)`` at every ``record_every``-th sample; NaN after a run's failure (where
+        ``SimResult``'s arrays end).
     seeds : ndarray of uint64 or None
         Per-run noise seeds.
     settings : dict
-        ``t_final, dt, substeps, n, decimate, u_max, track_limit, bands, threads, runs, lanes``.
+        The keys of ``SimResult.settings`` (``integrator``, ``backend``, ``dt``, ``substeps``,
+        ``t_final``, ``u_max``, ``track_limit``, ``task``, ``record_every``, ``realism``; a per-run
+        limit is ``"per-run"``) and the batch's own: ``n``, ``bands``, ``threads``, ``runs``,
+        ``lanes``.  ``decimate`` is the deprecated name of ``record_every`` (one release).
+    controller : ndarray of str, (N,) or (1,)
+        The law's name of each run (``SimResult.controller``); one row when all runs share it.
+    controller_params : ndarray, (N, L) or (1, L)
+        The parameter vector each run's law ran with (``controller.packed()``'s layout,
+        zero-padded to the longest), one row when shared.  ``SimResult.controller_params`` is the
+        readable form of one.
+    params : ndarray, (N, 16) or (1, 16)
+        The plant of each run (``SimResult.params``), its fields in the order of
+        ``DIPCParams.field_names()`` (the rigid body of ``DIPCParams.as_array()``, then the
+        friction of ``DIPCParams.friction()``), one row when shared:
+        ``DIPCParams(**dict(zip(DIPCParams.field_names(), res.params[i])))`` is run ``i``'s plant.
     """
 
     code: NDArray[np.int8]
@@ -57,6 +76,9 @@ class BatchResult:
     u: NDArray[np.float64] | None
     seeds: NDArray[np.uint64] | None
     settings: dict[str, Any] = field(default_factory=dict)
+    controller: NDArray[np.str_] | None = None
+    controller_params: NDArray[np.float64] | None = None
+    params: NDArray[np.float64] | None = None
 
     def __len__(self) -> int:
         return int(self.code.shape[0])
@@ -106,11 +128,13 @@ def collect(runs: BatchRuns, summ, xs, us, n, dt, substeps, decimate, u_max, tra
     t_fail = np.where(code == 0, np.nan, k_last * dt)
     metrics = {name: summ[:, engine.METRIC0 + i].copy() for i, name in enumerate(engine.metric_names())}
     settings = {
+        "integrator": "rk4",
         "t_final": float(n * dt),
         "dt": float(dt),
         "substeps": int(substeps),
         "n": n,
-        "decimate": int(decimate),
+        "record_every": int(decimate),
+        "decimate": int(decimate),  # the deprecated name of record_every (one release)
         "u_max": u_max if u_max is None or np.ndim(u_max) == 0 else "per-run",
         "track_limit": track_limit if track_limit is None or np.ndim(track_limit) == 0 else "per-run",
         "bands": runs.bands.tolist(),
@@ -135,6 +159,9 @@ def collect(runs: BatchRuns, summ, xs, us, n, dt, substeps, decimate, u_max, tra
         u=None if summaries_only else us,
         seeds=runs.seeds if runs.seeded else None,
         settings=settings,
+        controller=np.asarray([law.name for law, _ in runs.laws])[runs.kinds],
+        controller_params=runs.cps,
+        params=np.hstack([runs.P, np.zeros((runs.P.shape[0], 6)) if runs.Fs is None else runs.Fs]),
     )
 
 

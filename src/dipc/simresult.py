@@ -21,9 +21,11 @@ class SimResult:
     """One closed-loop run.
 
     The same names and conventions as :class:`dipc.batch.BatchResult` (which holds them per run,
-    as arrays): ``code`` (a :class:`dipc.tables.Status`), ``status`` (its JSON label ``ok``,
-    ``fell`` or ``diverged``), ``reason`` (``completed``, ``pendulum_fell``, ``left_track`` or
-    ``diverged``), ``t_fail`` (``None`` for a completed run; NaN in a batch's array).
+    as arrays), all in one place in ``docs/run-results.md``: ``code`` (a
+    :class:`dipc.tables.Status`), ``status`` (its JSON label ``ok``, ``fell`` or ``diverged``),
+    ``reason`` (``completed``, ``pendulum_fell``, ``left_track`` or ``diverged``),
+    :attr:`completed`, ``t_fail`` (``None`` for a completed run; NaN in a batch's array).  The
+    arrays end at a failure (a batch's are NaN there).
 
     Attributes
     ----------
@@ -52,7 +54,8 @@ class SimResult:
         The plant simulated.
     settings : dict
         ``integrator`` (``"rk4"``), ``backend`` (``"compiled"`` or ``"numpy"``), ``dt``,
-        ``substeps``, ``t_final``, ``u_max``, ``track_limit``, ``record_every``.
+        ``substeps``, ``t_final``, ``u_max``, ``track_limit``, ``task``, ``record_every`` and,
+        with a non-ideal realism, ``realism`` (the keys of ``BatchResult.settings``).
     seed : int or None
         The seed of the run's noise (see :func:`dipc.simulate`).
     code : Status

@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
         base_realism=spec.get("realism"),
     )
     if not args.quiet:
-        for name, s in res.scores().items():
+        for name, s in res.summary().items():
             print(
                 f"{name}: overall {s['overall']:.3f}  "
                 + " ".join(f"{c}={v['score']:.2f}" for c, v in s["criteria"].items())

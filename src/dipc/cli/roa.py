@@ -81,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
         "realism": spec.get("realism"),
         "chunk_size": args.chunk_size,
         "scheduler": args.scheduler,
-        "show_progress": not args.no_progress,
+        "progress": not args.no_progress,
     }
     # validate the sweep itself before touching --out
     from ..sweeps import roa_grid_runset, roa_sample_runset
@@ -118,10 +118,10 @@ def _roa(args, spec, axes, ranges, shape, out, common):
                 shape=shape,
                 x0=spec["x0"],
                 seed=args.seed,
-                out=out,
+                out_dir=out,
                 **common,
             )
-        return roa_sample(spec["controllers"], n=args.sample, ranges=ranges, seed=args.seed, out=out, **common)
+        return roa_sample(spec["controllers"], n=args.sample, ranges=ranges, seed=args.seed, out_dir=out, **common)
     except ValueError as exc:
         raise flag_error(exc) from None
 

@@ -241,7 +241,7 @@ def sweep_dir(command: str, args, outputs=()):
 
 def run_sweep(command: str, args, spec: dict, outputs, sweep, write, **options):
     """The run of ``dipc montecarlo`` and ``dipc benchmark``: the checked ``--out`` directory opened
-    for ``outputs`` (:func:`sweep_dir`), ``sweep(controllers, out=..., **options, ...)`` with the
+    for ``outputs`` (:func:`sweep_dir`), ``sweep(controllers, out_dir=..., **options, ...)`` with the
     settings both pass alike (the seed; the initial state, ``None`` for the sweep's default unless one
     was given; the plant, success test and run settings of ``spec`` from :func:`resolve_sweep`;
     ``--scheduler``, ``--chunk-size``, ``--no-progress``), then ``write(out, result, options=...)``.
@@ -268,7 +268,7 @@ def _call_sweep(sweep, spec, args, out, scheduler, options):
     return sweep(
         spec["controllers"],
         **options,
-        out=out,
+        out_dir=out,
         seed=args.seed,
         x0=spec["x0"] if spec["state_given"] else None,
         params=spec["params"],
@@ -281,7 +281,7 @@ def _call_sweep(sweep, spec, args, out, scheduler, options):
         task=spec["task"],
         scheduler=scheduler,
         chunk_size=args.chunk_size,
-        show_progress=not args.no_progress,
+        progress=not args.no_progress,
     )
 
 

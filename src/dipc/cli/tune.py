@@ -239,7 +239,7 @@ def run(args: argparse.Namespace) -> int:
             popsize=args.popsize,
             sigma0=args.sigma0,
             progress=not args.no_progress,
-            client=client,
+            scheduler=client,
             chunk_size=args.chunk_size,
         )
     except ValueError as exc:

@@ -50,9 +50,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..deprecation import renamed_keywords, warn_renamed
 from ..params import DIPCParams
 from ..tables import STATE_INDEX, paper_x0
 from .output import named_controllers, success_of
+from .result import SweepResult
 from .runner import DEFAULT_CHUNK, execute
 from .runset import DIST_NAMES, RunSet
 from .success import DEFAULT_SWEEP_T_FINAL, Success
@@ -252,20 +254,32 @@ def benchmark_runset(
 
 
 @dataclass(frozen=True, eq=False)
-class BenchmarkResult:
+class BenchmarkResult(SweepResult):
+    """Outcome of the benchmark: ``results`` (one row per run, :meth:`column` typed), ``success``
+    ``(N,)``, :meth:`per_controller`, ``table`` (each case's criterion, level, severity, seed),
+    ``criteria`` (the :class:`Criterion` of each robustness criterion run) and
+    ``success_criterion`` (the :class:`Success` that judged the runs; ``criterion``: its
+    deprecated name); :meth:`summary` the scores (``docs/run-results.md``)."""
+
     runset: RunSet
     table: dict
     criteria: dict
     results: np.ndarray
     success: np.ndarray
-    criterion: Success
+    success_criterion: Success
 
     @property
     def cases(self) -> int:
         return len(self.table["criterion"])
 
-    def scores(self) -> dict:
+    def summary(self) -> dict:
+        """The scores per controller (:func:`benchmark_scores`), what ``scores.json`` holds."""
         return benchmark_scores(self)
+
+    def scores(self) -> dict:
+        """Deprecated name of :meth:`summary` (one release, with a ``DeprecationWarning``)."""
+        warn_renamed("BenchmarkResult.scores()", ".summary()")
+        return self.summary()
 
 
 def benchmark_scores(res: BenchmarkResult) -> dict:
@@ -299,6 +313,7 @@ def benchmark_scores(res: BenchmarkResult) -> dict:
     return out
 
 
+@renamed_keywords(out="out_dir", show_progress="progress")
 def benchmark(
     controllers,
     *,
@@ -309,13 +324,15 @@ def benchmark(
     params=None,
     success: Success | None = None,
     t_final: float = DEFAULT_SWEEP_T_FINAL,
-    out=None,
+    out_dir=None,
     scheduler=None,
     chunk_size: int = DEFAULT_CHUNK,
-    show_progress: bool = False,
+    progress: bool = False,
     **settings,
 ) -> BenchmarkResult:
-    """Run the benchmark (``criteria``: names, default all of :data:`CRITERIA` or :data:`QUICK_CRITERIA`)."""
+    """Run the benchmark (``criteria``: names, default all of :data:`CRITERIA` or :data:`QUICK_CRITERIA`);
+    ``out_dir`` a :class:`~dipc.sweeps.runner.SweepDir` to resume (``out=`` and ``show_progress=``
+    are deprecated names of ``out_dir=`` and ``progress=``)."""
     pool = QUICK_CRITERIA if quick else CRITERIA
     names = list(pool) if criteria is None else list(criteria)
     for c in names:
@@ -326,7 +343,7 @@ def benchmark(
         controllers, criteria=crits, seed=seed, x0=x0, params=params, t_final=t_final, **settings
     )
     results = execute(
-        rs, out=out, chunk_size=chunk_size, scheduler=scheduler, show_progress=show_progress, desc="benchmark"
+        rs, out_dir=out_dir, chunk_size=chunk_size, scheduler=scheduler, progress=progress, desc="benchmark"
     )
     crit = success or Success()
     return BenchmarkResult(rs, table, crits, results, success_of(results, crit), crit)

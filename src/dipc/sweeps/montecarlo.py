@@ -30,9 +30,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..deprecation import renamed_keywords
 from ..params import DIPCParams
 from ..tables import STATE_INDEX, paper_x0
 from .output import REPORTED_METRICS, col, named_controllers, success_of
+from .result import SweepResult
 from .roa import realism_kw
 from .runner import DEFAULT_CHUNK, execute
 from .runset import RunSet
@@ -173,19 +175,22 @@ def _realism_draws(unc: Uncertainty, n: int, seed: int, dt: float, drawn: dict) 
 
 
 @dataclass(frozen=True, eq=False)
-class MonteCarloResult:
+class MonteCarloResult(SweepResult):
+    """Outcome of a Monte Carlo study of ``n`` cases per controller: ``results`` (one row per run,
+    :meth:`column` typed), ``success`` ``(N,)``, :meth:`per_controller`, ``drawn`` (each case's
+    draws), ``success_criterion`` (``criterion``: its deprecated name); :meth:`summary` the numbers
+    of ``summary.json`` (``docs/run-results.md``)."""
+
     runset: RunSet
     drawn: dict[str, np.ndarray]
     results: np.ndarray
     success: np.ndarray  # (N,) bool
-    criterion: Success
+    success_criterion: Success
     n: int
 
-    def per_controller(self, i: int) -> slice:
-        return slice(i * self.n, (i + 1) * self.n)
-
     def summary(self) -> dict:
-        out = {"criterion": self.criterion.to_dict(), "cases": self.n, "controllers": {}}
+        """Per controller: successes, fraction, its 95 % Wilson interval, quantiles of the metrics."""
+        out = {"criterion": self.success_criterion.to_dict(), "cases": self.n, "controllers": {}}
         for i, name in enumerate(self.runset.names):
             sl = self.per_controller(i)
             ok = self.success[sl]
@@ -209,6 +214,7 @@ class MonteCarloResult:
         return out
 
 
+@renamed_keywords(out="out_dir", show_progress="progress")
 def montecarlo(
     controllers,
     *,
@@ -219,18 +225,19 @@ def montecarlo(
     params=None,
     success: Success | None = None,
     t_final: float = DEFAULT_SWEEP_T_FINAL,
-    out=None,
+    out_dir=None,
     scheduler=None,
     chunk_size: int = DEFAULT_CHUNK,
-    show_progress: bool = False,
+    progress: bool = False,
     **settings,
 ) -> MonteCarloResult:
-    """Run the Monte Carlo study (see the module docstring); ``out`` a :class:`SweepDir` to resume."""
+    """Run the Monte Carlo study (see the module docstring); ``out_dir`` a :class:`SweepDir` to resume
+    (``out=`` and ``show_progress=`` are deprecated names of ``out_dir=`` and ``progress=``)."""
     rs, drawn = montecarlo_runset(
         controllers, n=n, uncertainty=uncertainty, seed=seed, x0=x0, params=params, t_final=t_final, **settings
     )
     results = execute(
-        rs, out=out, chunk_size=chunk_size, scheduler=scheduler, show_progress=show_progress, desc="montecarlo"
+        rs, out_dir=out_dir, chunk_size=chunk_size, scheduler=scheduler, progress=progress, desc="montecarlo"
     )
     crit = success or Success()
     return MonteCarloResult(rs, drawn, results, success_of(results, crit), crit, int(n))

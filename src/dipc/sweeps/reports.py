@@ -10,7 +10,7 @@ import numpy as np
 
 from ..tables import STATE_NAMES
 from .output import csv_text, json_text, per_run_table
-from .roa import g2_edge_gaps, g2_edges, roa_summary
+from .roa import g2_edge_gaps, g2_edges
 
 __all__ = ["save_png", "write_roa", "ROA_OUTPUTS", "md_table"]
 
@@ -49,7 +49,7 @@ def write_roa(d, res, *, options: dict, model=None) -> dict:
     inputs = {a: rs.x0[:, STATE_NAMES.index(a)] for a in (res.axes if grid else STATE_NAMES)}
     header, rows = per_run_table(rs.names, rs.ctrl, inputs, res.results, res.success_flags)
     d.write_text("roa.csv", csv_text(header, rows))
-    summary = {"mode": "grid" if grid else "sample", "options": options, **roa_summary(res)}
+    summary = {"mode": "grid" if grid else "sample", "options": options, **res.summary()}
     if grid:
         summary["axes"] = list(res.axes)
         summary["grid"] = [len(v) for v in res.values]
@@ -78,7 +78,7 @@ def write_roa(d, res, *, options: dict, model=None) -> dict:
 def roa_report(summary: dict, res) -> str:
     grid = summary["mode"] == "grid"
     out = [f"# Region of attraction ({summary['mode']})", "", "Options: `summary.json` (`options`).", ""]
-    out.append(res.criterion.describe() + ".")
+    out.append(res.success_criterion.describe() + ".")
     out.append("")
     if grid:
         (a0, a1), (r0, r1) = summary["axes"], summary["ranges"]
@@ -167,7 +167,7 @@ def write_montecarlo(d, res, *, options: dict) -> dict:
 
 
 def montecarlo_report(summary: dict, res) -> str:
-    out = ["# Monte Carlo", "", "Options: `summary.json` (`options`).", "", res.criterion.describe() + ".", ""]
+    out = ["# Monte Carlo", "", "Options: `summary.json` (`options`).", "", res.success_criterion.describe() + ".", ""]
     rows = []
     for name, c in summary["controllers"].items():
         lo, hi = c["wilson95"]
@@ -237,7 +237,7 @@ def write_benchmark(d, res, *, options: dict) -> dict:
     inputs["phi2_0"] = rs.x0[:, STATE_NAMES.index("phi2")]
     header, rows = per_run_table(rs.names, rs.ctrl, inputs, res.results, res.success)
     d.write_text("benchmark.csv", csv_text(header, rows))
-    scores = res.scores()
+    scores = res.summary()
     crits = list(res.criteria)
     sh, srows, crows = _score_rows(scores, crits)
     d.write_text("scores.csv", csv_text(sh, srows))
@@ -264,7 +264,7 @@ def write_benchmark(d, res, *, options: dict) -> dict:
     save_png(d, "benchmark_severity.png", figures.severity_curves(curves, rs.names))
     summary = {
         "options": options,
-        "criterion": res.criterion.to_dict(),
+        "criterion": res.success_criterion.to_dict(),
         "criteria": {
             c: {
                 "unit": v.unit,
@@ -282,7 +282,7 @@ def write_benchmark(d, res, *, options: dict) -> dict:
         "",
         "Options: `summary.json` (`options`).",
         "",
-        res.criterion.describe() + ".",
+        res.success_criterion.describe() + ".",
         "",
         *md,
     ]

@@ -13,9 +13,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from ..deprecation import renamed_keywords, warn_renamed
 from ..params import DIPCParams
 from ..tables import STATE_INDEX, STATE_NAMES
 from .output import col, named_controllers, success_of
+from .result import SweepResult
 from .runner import DEFAULT_CHUNK, execute
 from .runset import RunSet
 from .stats import wilson_interval
@@ -131,12 +133,15 @@ def roa_sample_runset(controllers, *, n: int, ranges=None, seed: int = 0, params
 
 
 @dataclass(frozen=True, eq=False)
-class RoaResult:
+class RoaResult(SweepResult):
     """Outcome of a ROA sweep: per controller, success and the angles' settling time per point.
 
-    For a grid, ``success`` and ``settling`` have shape ``(K, n0, n1)``; for samples ``(K, n)``.
-    ``settling`` is the larger of ``settling_phi1`` and ``settling_phi2`` where the run succeeds,
-    NaN elsewhere.
+    The flat per-run forms every sweep result has (``docs/run-results.md``): ``results`` (one row
+    per run, :meth:`column` typed), ``success_flags`` ``(N,)``, :meth:`per_controller`.  ``success``
+    and ``settling`` are their views per point: for a grid of shape ``(K, n0, n1)``, for samples
+    ``(K, n)``.  ``settling`` is the larger of ``settling_phi1`` and ``settling_phi2`` where the
+    run succeeds, NaN elsewhere.  ``success_criterion`` is the :class:`Success` that judged the
+    runs (``criterion``: its deprecated name); :meth:`summary` the numbers of ``summary.json``.
     """
 
     runset: RunSet
@@ -147,7 +152,7 @@ class RoaResult:
     names: tuple[str, ...]
     axes: tuple[str, ...] | None = None
     values: tuple[NDArray, ...] | None = None
-    criterion: Success = field(default_factory=Success)
+    success_criterion: Success = field(default_factory=Success)
 
     @property
     def fraction(self) -> NDArray[np.float64]:
@@ -159,6 +164,11 @@ class RoaResult:
         """95 % Wilson interval of controller ``i``'s fraction."""
         flat = self.success[i].ravel()
         return wilson_interval(int(flat.sum()), flat.size)
+
+    def summary(self) -> dict:
+        """Per controller: points, successes, fraction, its 95 % Wilson interval (and the area for a
+        grid); the criterion (the numbers of ``dipc roa``'s ``summary.json``)."""
+        return _summary(self)
 
 
 def _result(rs: RunSet, results, criterion: Success, shape, axes=None, values=None) -> RoaResult:
@@ -176,10 +186,11 @@ def _result(rs: RunSet, results, criterion: Success, shape, axes=None, values=No
         names=rs.names,
         axes=axes,
         values=values,
-        criterion=criterion,
+        success_criterion=criterion,
     )
 
 
+@renamed_keywords(out="out_dir", show_progress="progress")
 def roa_grid(
     controllers,
     *,
@@ -190,20 +201,22 @@ def roa_grid(
     params=None,
     success: Success | None = None,
     t_final: float = DEFAULT_SWEEP_T_FINAL,
-    out=None,
+    out_dir=None,
     scheduler=None,
     chunk_size: int = DEFAULT_CHUNK,
-    show_progress: bool = False,
+    progress: bool = False,
     **settings,
 ) -> RoaResult:
-    """Grid ROA of each controller (see :func:`roa_grid_runset`); ``out`` a :class:`SweepDir` to resume."""
+    """Grid ROA of each controller (see :func:`roa_grid_runset`); ``out_dir`` a :class:`SweepDir` to resume
+    (``out=`` and ``show_progress=`` are deprecated names of ``out_dir=`` and ``progress=``)."""
     rs, values = roa_grid_runset(
         controllers, axes=axes, ranges=ranges, shape=shape, x0=x0, params=params, t_final=t_final, **settings
     )
-    results = execute(rs, out=out, chunk_size=chunk_size, scheduler=scheduler, show_progress=show_progress, desc="roa")
+    results = execute(rs, out_dir=out_dir, chunk_size=chunk_size, scheduler=scheduler, progress=progress, desc="roa")
     return _result(rs, results, success or Success(), tuple(int(s) for s in shape), tuple(axes), values)
 
 
+@renamed_keywords(out="out_dir", show_progress="progress")
 def roa_sample(
     controllers,
     *,
@@ -213,15 +226,15 @@ def roa_sample(
     params=None,
     success: Success | None = None,
     t_final: float = DEFAULT_SWEEP_T_FINAL,
-    out=None,
+    out_dir=None,
     scheduler=None,
     chunk_size: int = DEFAULT_CHUNK,
-    show_progress: bool = False,
+    progress: bool = False,
     **settings,
 ) -> RoaResult:
     """Sampled ROA: the fraction of a box of initial states each controller recovers from."""
     rs = roa_sample_runset(controllers, n=n, ranges=ranges, seed=seed, params=params, t_final=t_final, **settings)
-    results = execute(rs, out=out, chunk_size=chunk_size, scheduler=scheduler, show_progress=show_progress, desc="roa")
+    results = execute(rs, out_dir=out_dir, chunk_size=chunk_size, scheduler=scheduler, progress=progress, desc="roa")
     return _result(rs, results, success or Success(), (int(n),))
 
 
@@ -270,8 +283,14 @@ def g2_edge_gaps(edges: list[dict], names, phi1_max: float, step: float) -> dict
 
 
 def roa_summary(res: RoaResult) -> dict:
+    """Deprecated name of :meth:`RoaResult.summary` (one release, with a ``DeprecationWarning``)."""
+    warn_renamed("roa_summary(res)", "res.summary()")
+    return res.summary()
+
+
+def _summary(res: RoaResult) -> dict:
     """The numbers of a ROA sweep (for ``summary.json``)."""
-    out = {"criterion": res.criterion.to_dict(), "controllers": {}}
+    out = {"criterion": res.success_criterion.to_dict(), "controllers": {}}
     for i, name in enumerate(res.names):
         lo, hi = res.interval(i)
         s = res.settling[i]

@@ -24,8 +24,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..deprecation import renamed_keywords
 from ..io import atomic_write
-from ..progress import progress
+from ..progress import progress as progress_bar
 from .runset import RESULT_COLUMNS, RunSet, run_chunk
 
 __all__ = ["SweepDir", "execute", "chunk_bounds", "DEFAULT_CHUNK", "check_scheduler", "connect", "DASK_MISSING"]
@@ -157,37 +158,39 @@ def _differences(old: dict, new: dict) -> list[str]:
     return out
 
 
+@renamed_keywords(out="out_dir", show_progress="progress")
 def execute(
     rs: RunSet,
     *,
-    out: SweepDir | None = None,
+    out_dir: SweepDir | None = None,
     chunk_size: int = DEFAULT_CHUNK,
     scheduler: str | None = None,
-    show_progress: bool = True,
+    progress: bool = True,
     desc: str = "sweep",
 ) -> NDArray[np.float64]:
-    """Every run of ``rs``: an array ``(N, len(RESULT_COLUMNS))``, chunks read from / written to ``out``."""
+    """Every run of ``rs``: an array ``(N, len(RESULT_COLUMNS))``, chunks read from / written to ``out_dir``
+    (``out=`` and ``show_progress=`` are deprecated names of ``out_dir=`` and ``progress=``)."""
     bounds = chunk_bounds(len(rs), chunk_size)
     check_scheduler(scheduler)
     parts: dict[int, NDArray] = {}
-    if out is not None:
+    if out_dir is not None:
         for i, (lo, hi) in enumerate(bounds):
-            a = out.load(i, hi - lo)
+            a = out_dir.load(i, hi - lo)
             if a is not None:
                 parts[i] = a
     todo = [i for i in range(len(bounds)) if i not in parts]
 
     def done(i: int, a: NDArray) -> None:
         parts[i] = a
-        if out is not None:
-            out.save(i, a)
+        if out_dir is not None:
+            out_dir.save(i, a)
 
     if todo:
         if scheduler is None:
-            for i in progress(todo, total=len(todo), desc=desc, enabled=show_progress):
+            for i in progress_bar(todo, total=len(todo), desc=desc, enabled=progress):
                 done(i, run_chunk(rs, *bounds[i]))
         else:
-            _run_dask(rs, bounds, todo, scheduler, done, show_progress, desc)
+            _run_dask(rs, bounds, todo, scheduler, done, progress, desc)
     return np.vstack([parts[i] for i in range(len(bounds))])
 
 
@@ -228,5 +231,5 @@ def _submit_all(client, rs, bounds, todo, done, show_progress, desc) -> None:
 
     rs_f = client.scatter(rs, broadcast=True)
     futures = {client.submit(run_chunk, rs_f, *bounds[i], pure=False): i for i in todo}
-    for fut in progress(as_completed(futures), total=len(futures), desc=desc, enabled=show_progress):
+    for fut in progress_bar(as_completed(futures), total=len(futures), desc=desc, enabled=show_progress):
         done(futures[fut], fut.result())

@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from ..deprecation import renamed_keywords
 from .files import read_history, read_json, write_history, write_json
 from .problem import Problem, evaluate
 
@@ -67,6 +68,7 @@ def _same(a: dict[str, float], b: dict[str, float]) -> bool:
     return all(math.isclose(a[k], b[k], rel_tol=1e-12, abs_tol=1e-300) for k in a)
 
 
+@renamed_keywords(client="scheduler")
 def tune(
     problem: Problem,
     budget: int,
@@ -77,13 +79,14 @@ def tune(
     sigma0: float = 0.25,
     progress: bool = True,
     on_generation: Callable[[list[dict[str, Any]]], None] | None = None,
-    client: Any = None,
+    scheduler: Any = None,
     chunk_size: int | None = None,
 ) -> TuneResult:
     """Tune ``problem`` with CMA-ES to ``budget`` evaluations, recording (and resuming) in ``out_dir``.
 
-    ``client`` (a ``distributed.Client``) runs each population on its Dask workers in chunks of
-    ``chunk_size`` runs (:func:`dipc.tuning.problem.evaluate`); the history is the same."""
+    ``scheduler`` (a ``distributed.Client``, or a scheduler the sweeps take) runs each population on
+    its Dask workers in chunks of ``chunk_size`` runs (:func:`dipc.tuning.problem.evaluate`); the
+    history is the same.  ``client=`` is the deprecated name of ``scheduler=`` (one release)."""
     import cma
 
     from ..progress import progress as bar_of
@@ -128,7 +131,7 @@ def tune(
             fresh.append({"cost": r["cost"], "rejected": r["rejected"], "failed": r["failed"]})
         todo = cands[known:]
         if todo:
-            ev = evaluate(problem, todo, client=client, chunk_size=chunk_size)
+            ev = evaluate(problem, todo, scheduler=scheduler, chunk_size=chunk_size)
             fresh += [
                 {"cost": float(j), "rejected": bool(rj), "failed": int(f)}
                 for j, rj, f in zip(ev.cost, ev.rejected, ev.failed)

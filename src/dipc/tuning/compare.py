@@ -129,7 +129,7 @@ def benchmark_scores_of(controllers: dict[str, ControllerBase], quick: bool = Fa
     ``quick``: its short version): per controller ``{"overall": score, "criteria": {name: {"score", ...}}}``."""
     from ..sweeps.benchmark import benchmark
 
-    return benchmark(controllers, quick=quick).scores()
+    return benchmark(controllers, quick=quick).summary()
 
 
 def write_comparison(

@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from ..deprecation import renamed_keywords
 from ..sweeps.output import col
 from ..sweeps.runner import execute
 from ..sweeps.runset import DIST_NAMES, RunSet
@@ -92,20 +93,23 @@ def population_runset(problem: Problem, controllers: Sequence) -> RunSet:
     )
 
 
+@renamed_keywords(client="scheduler")
 def evaluate(
     problem: Problem,
     candidates: Sequence[Mapping[str, float]],
     *,
     progress: bool = False,
-    client: Any = None,
+    scheduler: Any = None,
     chunk_size: int | None = None,
 ) -> Evaluation:
     """Cost of every candidate (parameter dicts): the admissible ones over the whole scenario set,
     the rejected ones (:meth:`SearchSpace.violation`) without simulation.
 
-    Without ``client`` the admissible candidates' runs are one batch call on this machine; with a
-    ``distributed.Client`` they are cut into chunks of ``chunk_size`` runs (default: one
-    candidate's scenario set) run on its workers and gathered, with the same numbers."""
+    Without ``scheduler`` the admissible candidates' runs are one batch call on this machine; with
+    a ``distributed.Client`` (or a scheduler the sweeps take, :func:`dipc.sweeps.runner.execute`)
+    they are cut into chunks of ``chunk_size`` runs (default: one candidate's scenario set) run on
+    its workers and gathered, with the same numbers.  ``client=`` is the deprecated name of
+    ``scheduler=`` (one release)."""
     sc = problem.scenarios
     S, P = len(sc), len(candidates)
     cost = np.empty(P)
@@ -125,8 +129,8 @@ def evaluate(
             ctrls.append(ctrl)
     if admitted:
         rs = population_runset(problem, ctrls)
-        chunk = len(rs) if client is None else (chunk_size or S)
-        res = execute(rs, chunk_size=chunk, scheduler=client, show_progress=progress, desc="evaluate")
+        chunk = len(rs) if scheduler is None else (chunk_size or S)
+        res = execute(rs, chunk_size=chunk, scheduler=scheduler, progress=progress, desc="evaluate")
         code = col(res, "code").astype(np.int64)
         metrics = {m: col(res, m) for m in metric_names()}
         A = len(admitted)
