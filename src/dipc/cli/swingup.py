@@ -33,7 +33,9 @@ def register(sub) -> None:
                    help="the tracked plan's fraction of --u-max and --track-limit (default 0.8)")  # fmt: skip
     p.add_argument("--catch", choices=("lqr", "dbsmc", "smc"), default="lqr", help="the stabiliser after the plan")
     p.add_argument("--segments", type=positive_int, default=40, help="collocation segments (default 40)")
-    p.add_argument("--seed", type=nonnegative_int, default=None, help="seed of the sensor noise (--noise-std; default 0)")
+    p.add_argument(
+        "--seed", type=nonnegative_int, default=None, help="seed of the sensor noise (--noise-std; default 0)"
+    )
     p.add_argument("--no-gif", action="store_true", help="skip the GIF")
     p.add_argument("--verbose", action="store_true", help="show IPOPT's own output")
     p.set_defaults(handler=run)
