@@ -17,7 +17,6 @@ MOVED = {
     "input_matrix": "dipc.model",
     "accelerations": "dipc.model",
     "affine_terms": "dipc.model",
-    "dynamics": "dipc.model",
     "energy": "dipc.model",
     "linearize": "dipc.model",
     "STATE_UNITS": "dipc.model",
@@ -131,3 +130,13 @@ def test_sweep_results_one_summary_name_typed_columns_and_the_criterion():
     with pytest.warns(DeprecationWarning, match=r"BenchmarkResult\.scores\(\) is deprecated"):
         assert bench.scores() == bench.summary()
     assert roa.summary()["controllers"]["none"]["successes"] == 0
+
+
+def test_dynamics_stays_at_the_top_level():
+    """``dipc.dynamics`` is one of the names the issues promise (with DIPCParams and simulate)."""
+    import dipc.model
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert dipc.dynamics is dipc.model.dynamics
+    assert "dynamics" in dipc.__all__

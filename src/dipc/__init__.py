@@ -11,8 +11,8 @@ loaded at the first compiled run, and :mod:`dipc.batch` (``simulate_batch``, ``B
 its first use; dipc's own modules import scipy only where they need it (numba itself may import
 parts of it).
 
-The top level holds what a user reaches for first: the plant's parameters, the controllers, the
-runs and their results.  The rest lives in its module: the model's matrices and linearization in
+The top level holds what a user reaches for first: the plant's parameters and its equations of
+motion (``dipc.dynamics``, ``x_dot = F(x, u)``), the controllers, the runs and their results.  The rest lives in its module: the model's matrices and linearization in
 :mod:`dipc.model` (``dipc.model.mass_matrix``, ``dipc.model.linearize``, ...), the controller
 registry and ``lqr_design`` in :mod:`dipc.controllers`, ``KernelDisturbance`` and
 ``PackedControllers`` in :mod:`dipc.batch`.  Their old top-level names work for one release with
@@ -35,6 +35,7 @@ from .controllers import (
     make_controller,
 )
 from .deprecation import moved_attribute
+from .model import dynamics
 from .params import DIPCParams
 from .realism import Realism
 from .simulate import SimResult, simulate, simulate_reference
@@ -43,6 +44,7 @@ from .tables import PAPER_X0, STATE_NAMES, Status, paper_x0
 __all__ = [
     "__version__",
     "DIPCParams",
+    "dynamics",
     "Realism",
     "simulate",
     "simulate_reference",
@@ -75,7 +77,6 @@ _MOVED = {
             "accelerations",
             "affine_terms",
             "coriolis_matrix",
-            "dynamics",
             "energy",
             "gravity_vector",
             "input_matrix",
