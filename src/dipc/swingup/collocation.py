@@ -141,7 +141,7 @@ class Collocation:
         Z = np.array(get(self._Z)).reshape(6, -1)
         x = (Z.T * self.scale).copy()
         u = np.array(get(self._V)).reshape(-1) * self.u_max
-        defect = float(np.max(np.abs(opti.debug.value(opti.g) * 0))) if False else self._defect(get)
+        defect = self._defect(get)
         t = np.linspace(0.0, T, 2 * self.N + 1)
         return Solution(T, t, x, u, status, ok and status == "Solve_Succeeded", wall, defect, label)
 

@@ -133,13 +133,18 @@ def plan_swingup(params: DIPCParams | None = None, start=HANGING_X0, *, u_max: f
     t0 = time.perf_counter()
     built: dict = {}
     found = []
-    for label, goal, T0, guess in homotopy_guesses(start, segments, track_limit):
+
+    def program(goal) -> Collocation:
+        """The NLP to ``goal``, built once per goal."""
         key = tuple(goal)
         if key not in built:
             built[key] = Collocation(params, start, goal, u_max=u_max, track_limit=track_limit, du_max=du_max,
                                      objective=objective, duration=duration, segments=segments, verbose=verbose)  # fmt: skip
+        return built[key]
+
+    for label, goal, T0, guess in homotopy_guesses(start, segments, track_limit):
         T_guess = T0 if duration is None else duration
-        sol = built[key].solve(
+        sol = program(goal).solve(
             np.linspace(0, T_guess, 2 * segments + 1), guess, np.zeros(2 * segments + 1), T_guess, label
         )
         found.append(sol)
@@ -148,16 +153,12 @@ def plan_swingup(params: DIPCParams | None = None, start=HANGING_X0, *, u_max: f
             continue
         goal = np.zeros(6)
         goal[2], goal[4] = w.x[-1][2], w.x[-1][4]
-        key = tuple(goal)
-        if key not in built:
-            built[key] = Collocation(params, start, goal, u_max=u_max, track_limit=track_limit, du_max=du_max,
-                                     objective=objective, duration=duration, segments=segments, verbose=verbose)  # fmt: skip
         s_new = np.linspace(0.0, 1.0, 2 * segments + 1)
         s_old = np.linspace(0.0, 1.0, w.x.shape[0])
         gx = np.column_stack([np.interp(s_new, s_old, w.x[:, i]) for i in range(6)])
         gu = np.interp(s_new, s_old, w.u)
         T_guess = w.T if duration is None else duration
-        found.append(built[key].solve(s_new * T_guess, gx, gu, T_guess, f"{w.label.split(' (')[0]} (warm)"))
+        found.append(program(goal).solve(s_new * T_guess, gx, gu, T_guess, f"{w.label.split(' (')[0]} (warm)"))
     wall = time.perf_counter() - t0
     ok = [s for s in found if s.converged]
     if not ok:
