@@ -7,7 +7,7 @@ import os
 import sys
 from pathlib import Path
 
-from .common import CLIError, check_path, nonnegative_int, positive_float, positive_int
+from .common import CLIError, check_path, nonnegative_int, parse_assignments, positive_float, positive_int
 from .options import STATE_OPTS, add_run_options, build_run, run_seed
 
 
@@ -31,7 +31,11 @@ def register(sub) -> None:
     p.add_argument("--duration", type=positive_float, default=None, help="plan length [s] (--objective effort)")
     p.add_argument("--margin", type=positive_float, default=None,
                    help="the tracked plan's fraction of --u-max and --track-limit (default 0.8)")  # fmt: skip
-    p.add_argument("--catch", choices=("lqr", "dbsmc", "smc"), default="lqr", help="the stabiliser after the plan")
+    p.add_argument("--catch", default="lqr", metavar="NAME",
+                   help="the stabiliser after the plan: lqr (default), dbsmc, smc, another controller of "
+                   "dipc controllers, or a law of your own, file.py:attr")  # fmt: skip
+    p.add_argument("--catch-set", dest="catch_set", action="append", default=[], metavar="NAME=VALUE",
+                   help="a parameter of the catch (repeatable; as --set of dipc simulate)")  # fmt: skip
     p.add_argument("--segments", type=positive_int, default=40, help="collocation segments (default 40)")
     p.add_argument(
         "--seed", type=nonnegative_int, default=None, help="seed of the sensor noise (--noise-std; default 0)"
@@ -63,6 +67,18 @@ def _nearest(spec, start, args) -> str:
     return "" if found is None else f"; nearest limits that work: --u-max {found[0]:g} --track-limit {found[1]:g}"
 
 
+def _check_catch(catch: str, settings: dict[str, str], model) -> None:
+    """``--catch`` and ``--catch-set`` usable (before the plan is solved)."""
+    from ..controllers.swingup import make_catcher
+
+    try:
+        make_catcher(catch, settings, model)
+    except ValueError as exc:
+        msg = str(exc).splitlines()[0].removeprefix("catch: ")
+        blame = settings and ("parameter" in msg or any(msg.startswith(f"{k} ") for k in settings))
+        raise CLIError(("--catch-set: " if blame else "--catch: ") + msg) from None
+
+
 def run(args: argparse.Namespace) -> int:
     from ..swingup.plan import NoSwingUp
     from ..swingup.study import DEFAULT_MARGIN, DEFAULT_TRACK_LIMIT, DEFAULT_U_MAX, run_swingup, write_swingup
@@ -79,6 +95,9 @@ def run(args: argparse.Namespace) -> int:
         raise CLIError(f"--margin must be in (0, 1], got {margin:g}")
     args.task = "swingup"
     spec = build_run(args)
+    catch_settings = parse_assignments(args.catch_set, "--catch-set")
+    model = spec["controller"].model if args.model_param else None
+    _check_catch(args.catch, catch_settings, model or spec["params"])
     given = any(getattr(args, k) is not None for k, _ in STATE_OPTS)
     start = spec["x0"] if given else HANGING_X0
     try:
@@ -86,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
             spec["params"], start, u_max=spec["u_max"] or DEFAULT_U_MAX,
             track_limit=spec["track_limit"] or DEFAULT_TRACK_LIMIT, du_max=args.du_max_plan,
             objective=args.objective, duration=args.duration, margin=margin, catch=args.catch,
-            model=spec["controller"].model if args.model_param else None, dt=spec["dt"],
+            catch_settings=catch_settings, model=model, dt=spec["dt"],
             t_final=spec["t_final"] if args.t_final is not None else None, realism=spec.get("realism"),
             seed=run_seed(args.seed, spec), segments=args.segments, backend=spec["backend"], verbose=args.verbose,
         )  # fmt: skip

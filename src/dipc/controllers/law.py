@@ -198,6 +198,9 @@ class Law:
     jit : bool
         False for a law that is not meant for numba (a Python callable, :func:`python_law`): it
         runs on the numpy path without trying to compile.
+    parts : tuple of Law
+        The laws this one calls (a composition, such as a swing-up with a user's catch): their keys
+        enter its :attr:`key`, so an edit to one of them selects a fresh compile cache.
     """
 
     fn: Callable
@@ -207,6 +210,7 @@ class Law:
     fn_t: Callable | None = None
     length: int | None = None
     jit: bool = True
+    parts: tuple[Law, ...] = ()
 
     def __post_init__(self) -> None:
         if not callable(self.fn):
@@ -226,14 +230,24 @@ class Law:
         if len(set(names)) != len(names):
             raise ValueError(f"law {name}: parameter names repeat: {', '.join(names)}")
         object.__setattr__(self, "params", params)
+        parts = tuple(self.parts)
+        for part in parts:
+            if not isinstance(part, Law):
+                raise ValueError(f"law {name}: parts must be dipc.Law objects, got {type(part).__name__}")
+        object.__setattr__(self, "parts", parts)
 
     @property
     def key(self) -> str:
-        """``<name>-<digest of its source file>``: what the engine's compile cache of the law is named
-        by (computed at the first compiled use, not when the law is made)."""
+        """``<name>-<digest of its source file>`` (and of its :attr:`parts`' keys): what the engine's
+        compile cache of the law is named by (computed at the first compiled use, not when the law is
+        made)."""
         key = self.__dict__.get("_key")
         if key is None:
-            key = f"{_safe(self.name)}-{_source_digest(self.fn, self.fn_t)}"
+            digest = _source_digest(self.fn, self.fn_t)
+            if self.parts:
+                joined = "+".join([digest, *(part.key for part in self.parts)])
+                digest = hashlib.sha256(joined.encode()).hexdigest()[:16]
+            key = f"{_safe(self.name)}-{digest}"
             object.__setattr__(self, "_key", key)
         return key
 

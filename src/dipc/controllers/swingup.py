@@ -16,20 +16,33 @@ the largest whose ellipsoid keeps both angles within ``catch_angle`` of upright.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
 
+import numba
 import numpy as np
 import scipy.linalg
 
 from .. import kernels
 from ..tables import STATE_NAMES
 from .base import ControllerBase, ParamSpec
-from .law import Law
+from .law import Law, python_function
 from .lqr import DEFAULT_Q, DEFAULT_R, LQR
 
-__all__ = ["SwingUp", "CATCHES", "PLAN_COLUMNS", "read_plan", "write_plan", "tvlqr", "jacobians", "catch_set"]
+__all__ = [
+    "SwingUp",
+    "CATCHES",
+    "PLAN_COLUMNS",
+    "read_plan",
+    "write_plan",
+    "tvlqr",
+    "jacobians",
+    "catch_set",
+    "catch_law",
+    "make_catcher",
+]
 
 #: The stabilisers the swing-up hands over to, by their code in the parameter vector.
 CATCHES = ("lqr", "dbsmc", "smc")
@@ -143,21 +156,26 @@ class SwingUp(ControllerBase):
     law: ClassVar[Law] = Law(kernels.swingup_law, name="swingup", description="plan tracking, then a catch")
     specs: ClassVar[tuple[ParamSpec, ...]] = (
         ParamSpec("plan", "", "plan CSV of dipc swingup (t, the state, u at the control period)", kind="text"),
-        ParamSpec("catch", "", "stabiliser after the plan: lqr, dbsmc or smc", kind="text"),
+        ParamSpec("catch", "", "stabiliser after the plan: lqr, dbsmc, smc, or a law (file.py:attr)", kind="text"),
         ParamSpec("catch_angle", "rad", "the catch takes over inside the LQR level set within this angle"),
     )
 
     plan: str | None = None
     trajectory: tuple = field(default=(), compare=False, repr=False)
-    catch: str = "lqr"
+    catch: Any = "lqr"
     catch_angle: float = 0.2
+    catch_settings: tuple = ()
     gains: np.ndarray = field(init=False, default=None, compare=False, repr=False)
+    _catcher: Any = field(init=False, default=None, compare=False, repr=False)
 
     def _validate(self) -> None:
-        if self.catch not in CATCHES:
-            raise ValueError(f"catch must be one of {', '.join(CATCHES)}, got {self.catch!r}")
         if not (np.isfinite(self.catch_angle) and 0 < self.catch_angle <= np.pi / 2):
             raise ValueError(f"catch_angle must be in (0, pi/2] rad, got {self.catch_angle!r}")
+        settings = tuple(sorted(dict(self.catch_settings).items()))
+        object.__setattr__(self, "catch_settings", settings)
+        object.__setattr__(self, "_catcher", make_catcher(self.catch, dict(settings), self.model))
+        if self.catch not in CATCHES:
+            object.__setattr__(self, "law", catch_law(self._catcher.law))
         if self.trajectory:
             traj = check_plan(*self.trajectory)
         elif self.plan is not None:
@@ -168,11 +186,24 @@ class SwingUp(ControllerBase):
         t, x, u = traj
         object.__setattr__(self, "gains", tvlqr(x, u, t[1] - t[0], self.model))
 
-    def catcher(self) -> ControllerBase:
-        """The stabiliser after the plan, designed on the same model."""
-        from .registry import make_controller  # noqa: PLC0415  (the registry imports this module)
+    def catcher(self):
+        """The stabiliser after the plan (for a name, designed on the same model)."""
+        return self._catcher
 
-        return make_controller(self.catch, {}, self.model)
+    @property
+    def catch_name(self) -> str:
+        """The catch as records name it: ``lqr``, ``dbsmc``, ``smc``, or the user's law's name."""
+        return self.catch if isinstance(self.catch, str) else str(getattr(self._catcher, "name", self.catch))
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state.pop("law", None)  # a composition of functions: rebuilt from the catch where unpickled
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        if self.catch not in CATCHES:
+            object.__setattr__(self, "law", catch_law(self._catcher.law))
 
     def level(self) -> tuple[np.ndarray, float]:
         """``(S, level)`` of the switch (:func:`catch_set`)."""
@@ -182,7 +213,8 @@ class SwingUp(ControllerBase):
         t, x, u = self.trajectory
         c = self.catcher().packed()
         S, level = self.level()
-        head = [t.size, t[1] - t[0], float(CATCHES.index(self.catch)), level, c.size]
+        code = CATCHES.index(self.catch) if self.catch in CATCHES else len(CATCHES)
+        head = [t.size, t[1] - t[0], float(code), level, c.size]
         return np.concatenate([np.array(head, float), S.reshape(-1), c, x.reshape(-1), u, self.gains.reshape(-1)])
 
     @property
@@ -193,7 +225,8 @@ class SwingUp(ControllerBase):
     def params_dict(self) -> dict[str, Any]:
         return {
             "plan": self.plan,
-            "catch": self.catch,
+            "catch": self.catch_name,
+            **({"catch_settings": dict(self.catch_settings)} if self.catch_settings else {}),
             "catch_angle": self.catch_angle,
             "plan_duration": self.duration,
             "plan_samples": int(self.trajectory[0].size),
@@ -206,11 +239,14 @@ class SwingUp(ControllerBase):
 
     @classmethod
     def from_settings(cls, settings: dict[str, str], model=None) -> SwingUp:
+        """``--set plan=FILE``, ``catch=NAME`` (``lqr``, ``dbsmc``, ``smc``, a registered controller or
+        ``file.py:attr``), ``catch_angle=RAD`` and ``catch.PARAM=VALUE`` (the catch's own parameters)."""
         valid = {s.name for s in cls.specs}
+        catch_settings = {k[len("catch.") :]: v for k, v in settings.items() if k.startswith("catch.")}
         for key in settings:
-            if key not in valid:
+            if key not in valid and not key.startswith("catch."):
                 raise ValueError(
-                    f"unknown parameter {key!r} for controller 'swingup'; valid: {', '.join(sorted(valid))}"
+                    f"unknown parameter {key!r} for controller 'swingup'; valid: {', '.join(sorted(valid))}, catch.PARAM"
                 )
         kw: dict[str, Any] = {k: str(settings[k]) for k in ("plan", "catch") if k in settings}
         if "catch_angle" in settings:
@@ -220,4 +256,42 @@ class SwingUp(ControllerBase):
                 raise ValueError(f"catch_angle must be a number, got {settings['catch_angle']!r}") from None
         if model is not None:
             kw["model"] = model
-        return cls(**kw)
+        return cls(catch_settings=tuple(catch_settings.items()), **kw)
+
+
+def make_catcher(catch, settings: dict | None = None, model=None):
+    """The catch controller of a swing-up: a name made on ``model`` with ``settings``, or a controller
+    given as it is; ``ValueError`` naming ``catch``."""
+    from .registry import make_controller  # noqa: PLC0415  (the registry imports this module)
+
+    settings = dict(settings or {})
+    if isinstance(catch, str):
+        if catch in ("swingup", "energy"):
+            raise ValueError(f"catch: {catch!r} is a swing-up, not a stabiliser")
+        if catch in CATCHES and settings:
+            raise ValueError(f"catch: the built-in {catch!r} takes no parameters here (use a law of your own)")
+        try:
+            return make_controller(catch, settings, model)
+        except ValueError as exc:
+            raise ValueError(f"catch: {exc}") from None
+    if settings:
+        raise ValueError("catch: parameters (catch_settings) are for a catch given by name")
+    law = getattr(catch, "law", None)
+    if not isinstance(law, Law) or not callable(getattr(catch, "packed", None)):
+        raise ValueError(f"catch: must be a name or a dipc controller (with .law and .packed()), got {catch!r}")
+    return catch
+
+
+@functools.lru_cache(maxsize=64)
+def catch_law(law: Law) -> Law:
+    """The swing-up's law with ``law`` as its catch (:func:`dipc.kernels.swingup_law_with`): compiled
+    with the catch inlined where ``law`` compiles, on the numpy path with the catch's Python function;
+    its :attr:`~dipc.Law.key` includes the catch's."""
+    py = kernels.swingup_law_with(python_function(law.fn))
+    name, description = f"swingup+{law.name}", f"plan tracking, then the catch {law.name}"
+    if not law.jit:
+        return Law(py, name=name, description=description, jit=False, parts=(law,))
+    compiled = law.fn if isinstance(law.fn, numba.core.registry.CPUDispatcher) else numba.njit(law.fn)
+    fn = kernels.swingup_law_with(compiled)
+    fn.py_func = py  # what python_function(fn) gives: the numpy path runs the catch's own Python
+    return Law(fn, name=name, description=description, parts=(law,))

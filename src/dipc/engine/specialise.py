@@ -122,8 +122,9 @@ def _adapter(law_fn):
 
 
 def _law_globals(law, plen: int):
-    """``(LAW, LAW_T, lanes_ok)`` of ``law``: dipc's own kernels as they are; a user's law probed."""
-    builtin = getattr(law.fn, "__module__", "") in BUILTIN_LAW_MODULES
+    """``(LAW, LAW_T, lanes_ok)`` of ``law``: dipc's own kernels as they are; a user's law, or a
+    composition with one (``law.parts``), probed."""
+    builtin = getattr(law.fn, "__module__", "") in BUILTIN_LAW_MODULES and not law.parts
     if builtin:
         return law.fn, law.fn_t or _adapter(law.fn), plen <= LANE_PARAMS_MAX
     fn = _jitted(law.fn)

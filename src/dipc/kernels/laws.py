@@ -277,7 +277,7 @@ def mlp_law(t, y, p):
     return p[MLP_USCALE] * min(1.0, max(-1.0, a[0]))
 
 
-# swing-up packed layout: M (samples of the plan), dt [s], catch (0 LQR, 1 DB-SMC, 2 SMC), level,
+# swing-up packed layout: M (samples of the plan), dt [s], catch (0 LQR, 1 DB-SMC, 2 SMC, 3 its own), level,
 # Lc (the catch's vector length), S (36: the catch's Lyapunov matrix), the catch's vector (Lc),
 # then the plan at the control period: x_ref (M x 6), u_ref (M), the tracking gains K (M x 6)
 SW_M, SW_DT, SW_CATCH, SW_LEVEL, SW_LC, SW_S = 0, 1, 2, 3, 4, 5
@@ -314,19 +314,22 @@ def _catch(t, w, p, o, lc):
 
 
 @register_jitable
-def swingup_law(t, y, p):
-    """Track the plan with its time-varying LQR gains, ``u = u_ref(k) - K_k (y - x_ref(k))`` at the
-    plan's sample ``k = floor(t / dt)`` (angle errors modulo 2 pi), until the catch takes over: from
-    the plan's last sample on, or earlier where ``w' S w <= level`` (``w``: ``y`` with its angles
-    modulo 2 pi, ``S`` the catch LQR's Lyapunov matrix).  The catch (LQR, DB-SMC or SMC) sees ``w``.
-    ``p``: see ``SW_*`` (built by :class:`dipc.controllers.SwingUp`)."""
+def swingup_phase(t, y, p):
+    """``(catching, w, k)`` of the swing-up at ``t``: whether the catch acts (from the plan's last
+    sample on, or where ``w' S w <= level``), ``y`` with its angles modulo 2 pi, and the plan's
+    sample ``k = floor(t / dt)``."""
     m = np.int64(p[SW_M])
-    lc = np.int64(p[SW_LC])
     w, v = catch_distance(y, p, SW_S)
     k = np.int64(math.floor(t / p[SW_DT] + 1e-6))
-    if k >= m - 1 or v <= p[SW_LEVEL]:
-        return _catch(t, w, p, SW_HEAD, lc)
-    ox = SW_HEAD + lc
+    return k >= m - 1 or v <= p[SW_LEVEL], w, k
+
+
+@register_jitable
+def swingup_track(y, p, k):
+    """The tracking force at the plan's sample ``k``: ``u_ref(k) - K_k (y - x_ref(k))`` (angle
+    errors modulo 2 pi)."""
+    m = np.int64(p[SW_M])
+    ox = SW_HEAD + np.int64(p[SW_LC])
     ou = ox + 6 * m
     ok = ou + m
     u = p[ou + k]
@@ -336,6 +339,31 @@ def swingup_law(t, y, p):
             e = wrap_angle(e)
         u -= p[ok + 6 * k + i] * e
     return u
+
+
+@register_jitable
+def swingup_law(t, y, p):
+    """Track the plan with its time-varying LQR gains (:func:`swingup_track`) until the catch takes
+    over (:func:`swingup_phase`); the catch (LQR, DB-SMC or SMC, by ``p[SW_CATCH]``) sees ``y`` with
+    its angles modulo 2 pi.  ``p``: see ``SW_*`` (built by :class:`dipc.controllers.SwingUp`)."""
+    catching, w, k = swingup_phase(t, y, p)
+    if catching:
+        return _catch(t, w, p, SW_HEAD, np.int64(p[SW_LC]))
+    return swingup_track(y, p, k)
+
+
+def swingup_law_with(catch):
+    """:func:`swingup_law` with its own catch: ``catch(t, w, c)`` (a numba dispatcher, or a plain
+    Python function for the numpy path) with ``c = p[SW_HEAD : SW_HEAD + p[SW_LC]]``, the catch's
+    parameter vector (the layout of ``SW_*``, whatever ``p[SW_CATCH]`` holds)."""
+
+    def swingup_catch(t, y, p):
+        catching, w, k = swingup_phase(t, y, p)
+        if catching:
+            return catch(t, w, p[SW_HEAD : SW_HEAD + np.int64(p[SW_LC])])
+        return swingup_track(y, p, k)
+
+    return swingup_catch
 
 
 # energy swing-up packed layout: k_e [1/J], u_pump [N], k_x [N/m], k_v [N s/m], E_up [J], level,

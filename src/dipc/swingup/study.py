@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..controllers.swingup import SwingUp, write_plan
+from ..controllers.swingup import SwingUp, make_catcher, write_plan
 from ..params import DIPCParams
 from ..tasks import HANGING_X0
 from .plan import SwingUpPlan, open_loop_check, plan_swingup
@@ -61,7 +61,7 @@ class SwingUpStudy:
             "margin": self.margin,
             "tracked_plan": {k: v for k, v in self.tracked.summary().items() if k != "homotopy_classes"},
             "open_loop": self.open_loop,
-            "catch": self.controller.catch,
+            "catch": self.controller.catch_name,
             "status": self.run.status,
             "success": bool(self.success),
             "final_state": end.tolist(),
@@ -80,16 +80,19 @@ class SwingUpStudy:
 def run_swingup(params: DIPCParams | None = None, start=HANGING_X0, *, u_max: float = DEFAULT_U_MAX,
                 track_limit: float = DEFAULT_TRACK_LIMIT, du_max: float | None = None, objective: str = "time",
                 duration: float | None = None, margin: float = DEFAULT_MARGIN, catch: str = "lqr",
-                model: DIPCParams | None = None, dt: float = 1e-3, t_final: float | None = None,
+                catch_settings: dict | None = None, model: DIPCParams | None = None, dt: float = 1e-3, t_final: float | None = None,
                 realism=None, seed: int | None = None, segments: int = 40, backend: str = "auto",
                 verbose: bool = False) -> SwingUpStudy:  # fmt: skip
-    """Plan, track and catch (see the module docstring); ``model``: the design model (default ``params``)."""
+    """Plan, track and catch (see the module docstring); ``model``: the design model (default ``params``);
+    ``catch``: ``lqr``, ``dbsmc``, ``smc``, another controller's name or ``file.py:attr``, with its
+    parameters ``catch_settings`` (``{name: text}``), or a controller object."""
     from ..simulate import simulate  # noqa: PLC0415
 
     params = DIPCParams() if params is None else params
     model = params if model is None else model
     if not (math.isfinite(margin) and 0 < margin <= 1):
         raise ValueError(f"margin must be in (0, 1], got {margin!r}")
+    make_catcher(catch, catch_settings, model)  # a bad catch fails before the plan is solved
     kw = {
         "du_max": du_max,
         "objective": objective,
@@ -103,7 +106,8 @@ def run_swingup(params: DIPCParams | None = None, start=HANGING_X0, *, u_max: fl
     if margin < 1:
         tracked = plan_swingup(model, start, u_max=margin * u_max, track_limit=margin * track_limit,
                                **{**kw, "du_max": None if du_max is None else margin * du_max})  # fmt: skip
-    ctrl = SwingUp(trajectory=(tracked.t, tracked.x, tracked.u), catch=catch, model=model)
+    ctrl = SwingUp(trajectory=(tracked.t, tracked.x, tracked.u), catch=catch,
+                   catch_settings=tuple((catch_settings or {}).items()), model=model)  # fmt: skip
     if t_final is None:
         t_final = math.ceil((tracked.duration + SETTLE_S) / dt - 1e-9) * dt
     run = simulate(ctrl, start, params=params, t_final=t_final, dt=dt, u_max=u_max, track_limit=track_limit,
