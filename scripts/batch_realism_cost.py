@@ -1,7 +1,7 @@
 """What a batch with friction or realism costs (docs/performance.md, "Batches with friction or
 realism"; docs/tuning.md, "Timing").
 
-Two measurements, through the public ``dipc.batch.simulate_batch`` only, so the script runs on
+Two measurements, through the public ``dipc.sim.simulate_batch`` only, so the script runs on
 older trees too (``git checkout REV`` and run it there to compare):
 
 * a tuner population: 12 default LQR candidates over the 50 scenarios of ``dipc tune`` (scenario
@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 import dipc
-from dipc.batch import simulate_batch, stack_controllers
+from dipc.sim import simulate_batch, stack_controllers
 from dipc.tables import paper_x0
 from dipc.tuning.scenarios import make_scenarios
 

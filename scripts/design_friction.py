@@ -28,9 +28,9 @@ from realism_findings import DT, T_FINAL, critical_friction, settled  # noqa: E4
 
 import dipc  # noqa: E402
 from dipc.analysis.linear import closed_loop  # noqa: E402
-from dipc.batch import simulate_batch  # noqa: E402
 from dipc.io import atomic_write  # noqa: E402
 from dipc.model import friction_slope, mass_matrix  # noqa: E402
+from dipc.sim import simulate_batch  # noqa: E402
 from dipc.tables import PAPER_X0  # noqa: E402
 
 VALUES = (0.0, 0.003, 0.01, 0.02, 0.03)

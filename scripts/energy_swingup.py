@@ -21,8 +21,8 @@ import numpy as np
 
 import dipc
 from dipc import kernels
-from dipc.batch import simulate_batch
 from dipc.controllers import EnergySwingUp
+from dipc.sim import simulate_batch
 from dipc.sweeps.success import Success
 from dipc.tasks import HANGING_X0, wrap_angles
 

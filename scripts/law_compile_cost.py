@@ -21,7 +21,7 @@ CHILD = """
 import json, sys, time
 import numpy as np
 import dipc
-from dipc.batch import simulate_batch
+from dipc.sim import simulate_batch
 from dipc.controllers import make_controller
 ctrl = make_controller(sys.argv[1])
 t0 = time.perf_counter()

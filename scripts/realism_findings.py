@@ -27,9 +27,9 @@ import numpy as np
 import dipc
 from dipc import Realism
 from dipc.analysis.sampled import critical_delay, critical_lag
-from dipc.batch import simulate_batch
 from dipc.io import atomic_write
 from dipc.plotting import new_figure, save_figure
+from dipc.sim import simulate_batch
 from dipc.tables import PAPER_X0
 
 T_FINAL = 10.0

@@ -11,7 +11,7 @@ import pytest
 
 import dipc
 from dipc import kernels, runargs
-from dipc.batch import KernelDisturbance, PackedControllers, simulate_batch, stack_controllers
+from dipc.sim.batch import KernelDisturbance, PackedControllers, simulate_batch, stack_controllers
 from dipc.tables import Status, paper_x0
 
 X0 = paper_x0()
@@ -160,7 +160,7 @@ def test_batch_bad_arguments_name_the_argument(kwargs, name):
 def test_seed_means_the_same_in_simulate_and_simulate_batch():
     """A run's seed: simulate(seed=seeds[i]) is run i of simulate_batch, whose seed=S derives the
     seeds (derive_seeds); the in-kernel noise of a KernelDisturbance follows it in simulate too."""
-    from dipc.batch import derive_seeds
+    from dipc.sim.batch import derive_seeds
 
     kd = KernelDisturbance(noise_std=2.0, sin_amp=1.0, sin_freq=3.0)
     batch = simulate_batch(
@@ -212,7 +212,7 @@ def test_method_keyword_still_works_with_a_deprecation_warning():
 
 
 def test_auto_falls_back_to_numpy_without_the_engine(monkeypatch):
-    monkeypatch.setattr(sys.modules["dipc.simulate"], "_engine", lambda: None)
+    monkeypatch.setattr(sys.modules["dipc.sim.single"], "_engine", lambda: None)
     r = dipc.simulate(dipc.DBSMC(), X0, t_final=0.05)
     assert r.settings["backend"] == "numpy"
     with pytest.raises(ValueError, match="cannot be imported"):
@@ -229,6 +229,6 @@ def test_numpy_backend_and_import_dipc_do_not_load_the_engine():
         "import sys, dipc\n"
         "assert 'dipc.engine' not in sys.modules\n"
         "dipc.simulate(dipc.DBSMC(), dipc.paper_x0(), t_final=0.05, backend='numpy')\n"
-        "assert 'dipc.engine' not in sys.modules and 'dipc.batch' not in sys.modules\n"
+        "assert 'dipc.engine' not in sys.modules and 'dipc.sim.batch' not in sys.modules\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=300)

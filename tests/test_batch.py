@@ -10,7 +10,7 @@ import pytest
 import dipc
 from dipc import engine
 from dipc.analysis.metrics import run_metrics
-from dipc.batch import KernelDisturbance, derive_seeds, simulate_batch, stack_controllers
+from dipc.sim.batch import KernelDisturbance, derive_seeds, simulate_batch, stack_controllers
 from dipc.tables import paper_x0
 
 PAPER_X0 = paper_x0()

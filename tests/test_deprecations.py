@@ -23,8 +23,8 @@ MOVED = {
     "UPRIGHT": "dipc.model",
     "CONTROLLERS": "dipc.controllers",
     "lqr_design": "dipc.controllers",
-    "KernelDisturbance": "dipc.batch",
-    "PackedControllers": "dipc.batch",
+    "KernelDisturbance": "dipc.sim",
+    "PackedControllers": "dipc.sim",
 }
 
 
@@ -50,7 +50,7 @@ def test_an_unknown_name_is_still_an_attribute_error():
 
 
 def test_completed_is_did_not_fail_and_success_its_old_name():
-    from dipc.batch import simulate_batch
+    from dipc.sim.batch import simulate_batch
 
     ok, fell = (dipc.simulate(None, [0.0, 0.0, a, 0.0, 0.0, 0.0], t_final=t) for a, t in ((0.0, 0.1), (0.3, 3.0)))
     assert ok.completed and not fell.completed
@@ -63,7 +63,7 @@ def test_completed_is_did_not_fail_and_success_its_old_name():
 
 
 def test_simulate_batch_old_keywords_warn_and_mean_the_new_ones():
-    from dipc.batch import simulate_batch
+    from dipc.sim.batch import simulate_batch
 
     x0 = [0.0, 0.0, 0.1, 0.0, 0.0, 0.0]
     new = simulate_batch(dipc.LQR(), x0, t_final=0.1, summaries_only=False, record_every=10, chunk_size=1)

@@ -16,10 +16,10 @@ import pytest
 import dipc
 from dipc import kernels
 from dipc.analysis.linear import closed_loop, closed_loop_fd_jacobian
-from dipc.batch import simulate_batch
 from dipc.cli import main
 from dipc.kernels.laws import sat
 from dipc.model import affine_terms, dynamics
+from dipc.sim.batch import simulate_batch
 from dipc.tables import PAPER_X0
 
 X0 = np.array(PAPER_X0)

@@ -14,7 +14,7 @@ import pytest
 
 import dipc
 from dipc import engine, kernels
-from dipc.simulate import rk4_step as _rk4_step
+from dipc.sim.loop import rk4_step as _rk4_step
 from dipc.tables import paper_x0
 
 PAPER_X0 = paper_x0()
@@ -117,7 +117,7 @@ def test_noise_series_documented_formula_and_statistics():
 
 def test_profiles_match_dipc_disturbances():
     from dipc import disturbances
-    from dipc.batch import KernelDisturbance
+    from dipc.sim.batch import KernelDisturbance
 
     for name, params in (
         ("sinusoid", {}),
@@ -209,7 +209,7 @@ def test_every_import_of_a_cached_source_is_cached_or_python_only():
 _PROBE = """
 import numpy as np, dipc
 from dipc import engine
-from dipc.simulate import rk4_step as _rk4_step
+from dipc.sim.loop import rk4_step as _rk4_step
 P = dipc.DIPCParams().as_array()
 x = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
 a = engine.rk4_step(x, 1.5, P, 1e-2, np.empty(6))

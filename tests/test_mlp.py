@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import dipc
-from dipc.batch import simulate_batch
 from dipc.controllers import MLP, make_controller
+from dipc.sim.batch import simulate_batch
 
 X0 = np.array(dipc.PAPER_X0, dtype=float)
 

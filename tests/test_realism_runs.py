@@ -11,7 +11,7 @@ import pytest
 
 import dipc
 from dipc import Realism, kernels
-from dipc.batch import simulate_batch
+from dipc.sim.batch import simulate_batch
 from dipc.tables import PAPER_X0
 
 X0 = np.array(PAPER_X0)
@@ -101,7 +101,7 @@ def test_seen_measurements_are_the_same_on_both_paths(t_final, d, every):
 @pytest.mark.parametrize("realism", [ALL_ON, Realism(noise_std=[1e-3, 1e-2, 1e-3, 1e-2, 1e-3, 1e-2])])
 def test_same_seed_same_noise_on_every_path(realism):
     p = dipc.DIPCParams(**FRICTION)
-    seeds = dipc.batch.derive_seeds(11, 3)
+    seeds = dipc.sim.batch.derive_seeds(11, 3)
     runs = {}
     for backend in ("numpy", "compiled"):
         runs[backend] = [
@@ -266,7 +266,7 @@ def test_batch_lanes_with_friction_and_realism_equal_one_by_one():
     for k in a.metrics:
         assert a.metrics[k].tobytes() == b.metrics[k].tobytes() == c.metrics[k].tobytes(), k
     assert a.x_final.tobytes() == b.x_final.tobytes() == c.x_final.tobytes()
-    seeds = dipc.batch.derive_seeds(5, N)
+    seeds = dipc.sim.batch.derive_seeds(5, N)
     for i in (0, 4, 7):
         r = dipc.simulate(
             ctrls[i], x0s[i], params=plants[i], t_final=1.0, substeps=2, realism=reals[i], seed=int(seeds[i])
@@ -298,7 +298,7 @@ def test_quantisation_is_compiled_only_where_a_run_quantises():
     reals = [Realism(noise_std=1e-4), Realism(quant_x0=1e-4), Realism(quant_phi=2e-3, delay=0.002), Realism()]
     x0s = np.array([X0 * s for s in (1.0, 0.5, -1.0, 0.8)])
     batch = simulate_batch(dipc.LQR(), x0s, t_final=1.0, realism=reals, seed=3)
-    seeds = dipc.batch.derive_seeds(3, 4)
+    seeds = dipc.sim.batch.derive_seeds(3, 4)
     for i, r in enumerate(reals):
         run = dipc.simulate(dipc.LQR(), x0s[i], t_final=1.0, realism=r, seed=int(seeds[i]), backend="compiled")
         assert batch.x_final[i].tobytes() == run.x[-1].tobytes()

@@ -12,7 +12,7 @@ from scipy.integrate import solve_ivp
 
 import dipc
 from dipc import engine
-from dipc.simulate import rk4_step as _rk4_step
+from dipc.sim.loop import rk4_step as _rk4_step
 
 #: A tumbling, chaotic motion (both links swing over the top): a demanding energy test.
 TUMBLING = np.array([0.0, 0.3, 0.6, -1.0, -0.4, 1.5])

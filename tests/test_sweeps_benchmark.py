@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import dipc
-from dipc.batch import KernelDisturbance
 from dipc.cli import main
+from dipc.sim.batch import KernelDisturbance
 from dipc.sweeps.benchmark import CRITERIA, BenchmarkResult, Criterion, benchmark, benchmark_runset, benchmark_scores
 from dipc.sweeps.success import Success
 

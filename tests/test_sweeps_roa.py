@@ -201,7 +201,7 @@ def test_realism_flags_reach_every_run(tmp_path):
     argv = ["roa", "--grid", "3x2", "--t-final", "1", "--controller", "lqr", "--no-progress", "--quiet"]
     assert main([*argv, "--tau-u", "0.02", "--noise-std", "0.001", "--seed", "3", "--out", str(out)]) == 0
     rows = list(csv.DictReader((out / "roa.csv").open()))
-    from dipc.batch import derive_seeds
+    from dipc.sim.batch import derive_seeds
 
     r = rows[4]
     x0 = np.zeros(6)

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 import dipc
-from dipc.batch import simulate_batch
 from dipc.cli import main
 from dipc.controllers.swingup import SwingUp, jacobians, read_plan, tvlqr, write_plan
+from dipc.sim.batch import simulate_batch
 from dipc.sweeps.success import Success
 from dipc.tasks import HANGING_X0, fall_angle, wrap_angles
 
@@ -172,7 +172,7 @@ def test_no_swingup_is_an_error_of_its_own():
 def test_packed_controllers_of_a_law_without_a_declared_length(controller):
     """A law whose vector has no declared length (the plan's) in PackedControllers (the sweeps' form)
     runs with its vectors' width, one by one, as the controller itself."""
-    from dipc.batch import PackedControllers
+    from dipc.sim.batch import PackedControllers
 
     kw = {"t_final": 2.0, "u_max": 30.0, "track_limit": 1.0, "task": "swingup"}
     a = simulate_batch(PackedControllers(SwingUp.law, controller.packed()), np.array([HANGING_X0]), **kw)

@@ -85,7 +85,7 @@ def test_cost_is_the_documented_combination_of_batch_metrics():
     pr = small_problem(n=3, t_final=2.0, x0=2.0, phi1=0.5, phi2=3.0, effort=0.1)
     ev = evaluate(pr, [pr.space.start()])
     sc = pr.scenarios
-    res = dipc.batch.simulate_batch(
+    res = dipc.sim.batch.simulate_batch(
         dipc.DBSMC(),
         sc.x0s,
         params=list(sc.params),
@@ -206,6 +206,6 @@ def test_scenario_set_is_seeded_and_grouped():
     assert np.all(a.x0s[:, 2] * a.x0s[:, 4] >= 0)
     for g, p, d, r in zip(a.groups, a.params, a.disturbances, a.realisms):
         assert (p == dipc.DIPCParams()) == (g in ("ic", "disturbance"))
-        assert (d == dipc.batch.KernelDisturbance()) == (g in ("ic", "mass"))
+        assert (d == dipc.sim.batch.KernelDisturbance()) == (g in ("ic", "mass"))
         assert r.is_ideal == (g != "combined") and p.has_friction == (g == "combined")
     assert len(make_scenarios(1, 0)) == 1

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 import dipc
-from dipc.batch import simulate_batch
 from dipc.controllers import make_controller, resolve
-from dipc.runargs import Note
+from dipc.sim.arguments import Note
+from dipc.sim.batch import simulate_batch
 
 ROOT = Path(__file__).resolve().parent.parent
 USER_LQR = f"{ROOT}/examples/user_lqr.py:lqr"
@@ -164,7 +164,7 @@ def test_a_python_callable_in_the_batch_gives_the_numpy_runs():
     for k in b.metrics:
         assert a.metrics[k].tobytes() == b.metrics[k].tobytes(), k
     assert a.x_final.tobytes() == b.x_final.tobytes()
-    one = dipc.simulate(policy, x0s[3], t_final=0.5, realism=REALISM, seed=int(dipc.batch.derive_seeds(2, 9)[3]))
+    one = dipc.simulate(policy, x0s[3], t_final=0.5, realism=REALISM, seed=int(dipc.sim.batch.derive_seeds(2, 9)[3]))
     assert one.x[-1].tobytes() == a.x_final[3].tobytes()
 
 

@@ -38,7 +38,7 @@ from .deprecation import moved_attribute
 from .model import dynamics
 from .params import DIPCParams
 from .realism import Realism
-from .simulate import SimResult, simulate, simulate_reference
+from .sim import SimResult, simulate, simulate_reference
 from .tables import PAPER_X0, STATE_NAMES, Status, paper_x0
 
 __all__ = [
@@ -87,14 +87,14 @@ _MOVED = {
     ),
     "CONTROLLERS": "dipc.controllers",
     "lqr_design": "dipc.controllers",
-    "KernelDisturbance": "dipc.batch",
-    "PackedControllers": "dipc.batch",
+    "KernelDisturbance": "dipc.sim",
+    "PackedControllers": "dipc.sim",
 }
 
 
 def __getattr__(name: str):
     if name in _LAZY:
-        from . import batch
+        from .sim import batch
 
         return getattr(batch, name)
     return moved_attribute("dipc", _MOVED, name)

@@ -11,7 +11,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from .simulate import SimResult
+from .sim import SimResult
 from .tables import STATE_NAMES
 
 __all__ = ["atomic_write", "write_run", "run_to_json", "read_run_json", "RUN_COLUMNS", "json_safe"]

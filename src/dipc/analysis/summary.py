@@ -34,7 +34,7 @@ G2_PHI2: tuple[float, ...] = (0.0, 0.1, 0.15)
 
 def nominal_run(controller, plant, t_final: float) -> dict[str, Any]:
     """The run from the paper's initial state: status, settling times (docs/metrics.md bands), peak force."""
-    from ..simulate import simulate
+    from ..sim import simulate
     from .metrics import run_metrics
 
     r = simulate(controller, paper_x0(), params=plant, t_final=t_final)

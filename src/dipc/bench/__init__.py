@@ -89,7 +89,7 @@ def run_bench(settings: BenchSettings, log: Log | None = None) -> BenchReport:
     import numba
 
     from .. import engine
-    from ..batch import simulate_batch
+    from ..sim.batch import simulate_batch
 
     loop = Loop(n)
     simulate_batch(loop.ctrl, loop.x0, t_final=n * DT, dt=DT, n_runs=2)  # warm-up of the batch path

@@ -217,7 +217,7 @@ def _time_solve_ivp(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) ->
 
 
 def _time_numpy(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
-    from ..simulate import simulate
+    from ..sim import simulate
 
     out = {}
 
@@ -276,7 +276,7 @@ def _time_realistic(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) ->
 
 def _time_batch(loop: Loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
     """The lock-step lanes (the default) and one run at a time, alternating, on the same runs."""
-    from ..batch import simulate_batch
+    from ..sim.batch import simulate_batch
 
     out = {}
     args = {"t_final": loop.n * DT, "dt": DT, "n_runs": s.n_batch}

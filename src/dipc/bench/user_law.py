@@ -66,7 +66,7 @@ def time_user_law(loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
 def time_user_law_batch(loop, s: BenchSettings, rep: BenchReport, log: Log) -> None:
     """The user's LQR law against the built-in LQR in the batch (lanes): ``repeats`` calls of each,
     alternating."""
-    from ..batch import simulate_batch
+    from ..sim.batch import simulate_batch
 
     pair = _user_law_pair("compiled-batch-user-law", rep, log)
     if pair is None:

@@ -15,7 +15,7 @@ import os
 import sys
 import warnings
 
-from ..runargs import Note
+from ..sim.arguments import Note
 from .common import EXIT_USAGE, CLIError, Parser
 
 __all__ = ["main", "EXIT_OK", "EXIT_USAGE", "EXIT_INTERNAL", "BUG_URL"]

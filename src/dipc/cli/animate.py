@@ -114,7 +114,7 @@ def write_animation(results, path: str, args, option: str = "--output") -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..simulate import simulate
+    from ..sim import simulate
 
     check_animation_output(args.output, "--output", args.fps, args.speed)
     names = args.controller or [None]

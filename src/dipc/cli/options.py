@@ -377,7 +377,7 @@ def _check_realism(spec: dict[str, Any], src: _Source) -> None:
 def _object_kwarg(spec: dict[str, Any], table, src: _Source) -> None:
     """``spec[table.kwarg] = table.build(values set)`` when any of the table's values is set; an
     error names the flag or file key it mentions, else the table."""
-    from ..simulate import simulate
+    from ..sim import simulate
 
     values, labels, given = _table_values(src, table.name)
     if not given:

@@ -53,7 +53,7 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..io import write_run
-    from ..simulate import simulate
+    from ..sim import simulate
 
     if args.output:
         check_output_path(args.output, "--output", (".json", ".csv"))

@@ -26,7 +26,7 @@ run reads, declared on import), :mod:`~dipc.config.files` (paths, TOML files, va
 
 from __future__ import annotations
 
-from ..runargs import BACKENDS  # noqa: F401  (the values of [simulation] backend, as before)
+from ..sim.arguments import BACKENDS  # noqa: F401  (the values of [simulation] backend, as before)
 from . import run_tables  # noqa: F401  (declares the built-in tables)
 from .fields import ConfigError, Field
 from .files import NAME_MAX, PATH_MAX, check_path_text, load_config, read_toml, validate

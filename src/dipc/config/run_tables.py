@@ -7,7 +7,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from ..runargs import BACKENDS
+from ..sim.arguments import BACKENDS
 from ..tables import STATE_NAMES, STATE_UNITS
 from ..tasks import DEFAULT_TASK, TASKS
 from .fields import Field

@@ -11,7 +11,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from ..runargs import MAX_STORED_FLOATS
+from ..sim.arguments import MAX_STORED_FLOATS
 from .fields import ConfigError
 
 __all__ = [

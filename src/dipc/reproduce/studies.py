@@ -20,7 +20,7 @@ from ..controllers.lqr import DEFAULT_Q, DEFAULT_R
 from ..disturbances import DISTURBANCES, make_disturbance
 from ..disturbances import describe as describe_disturbance
 from ..params import DIPCParams
-from ..simulate import SimResult, simulate
+from ..sim import SimResult, simulate
 from ..tables import DEFAULT_BANDS, PAPER_X0
 
 __all__ = [

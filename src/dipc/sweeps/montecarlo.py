@@ -126,7 +126,7 @@ def montecarlo_runset(
     else:
         if realism is not None:
             raise ValueError("montecarlo: give a shared realism or realism ranges, not both")
-        from ..batch import derive_seeds
+        from ..sim.batch import derive_seeds
 
         realism_fields = {
             "realisms": real,

@@ -74,7 +74,7 @@ def realism_kw(realism, n: int, k: int, seed: int) -> dict:
     noise seeds (``dipc.batch.derive_seeds(seed, n)``) for every controller."""
     if realism is None:
         return {}
-    from ..batch import derive_seeds
+    from ..sim.batch import derive_seeds
 
     return {
         "realisms": (realism,),

@@ -14,8 +14,8 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numpy.typing import NDArray
 
-from ..batch import KernelDisturbance, PackedControllers, simulate_batch, stack_controllers
 from ..disturbances import pulse
+from ..sim.batch import KernelDisturbance, PackedControllers, simulate_batch, stack_controllers
 from ..tables import STATE_NAMES, metric_names
 from ..tasks import DEFAULT_TASK, check_task
 

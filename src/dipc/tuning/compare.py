@@ -25,7 +25,7 @@ from ..analysis.metrics import force_metrics, iae, nmae, nrmse, truncate
 from ..controllers import ControllerBase, make_controller
 from ..params import DIPCParams
 from ..reproduce.studies import Config
-from ..simulate import simulate
+from ..sim import simulate
 from ..tables import SIGNALS, STATE_INDEX, paper_x0
 from .compare_md import LABELS, Measured, markdown
 from .costs import Cost

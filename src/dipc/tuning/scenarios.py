@@ -42,9 +42,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..batch import KernelDisturbance, derive_seeds
 from ..params import DIPCParams
 from ..realism import Realism
+from ..sim.batch import KernelDisturbance, derive_seeds
 from ..tables import paper_x0
 
 __all__ = ["ScenarioSet", "make_scenarios", "GROUPS"]

@@ -33,11 +33,11 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from . import engine
-from .controllers.law import Law
-from .params import P_RIGID, DIPCParams, check_finite, check_plant_rows, check_positive
-from .realism import Realism
-from .runargs import check_horizon, check_number, check_seed
+from .. import engine
+from ..controllers.law import Law
+from ..params import P_RIGID, DIPCParams, check_finite, check_plant_rows, check_positive
+from ..realism import Realism
+from .arguments import check_horizon, check_number, check_seed
 
 __all__ = [
     "KernelDisturbance",
@@ -103,7 +103,7 @@ class KernelDisturbance:
         ``noise`` there is filtered and rescaled over the whole run, which cannot be generated
         sample by sample: use ``KernelDisturbance(noise_std=...)`` (white) or pass the arrays.
         """
-        from .disturbances import DEFAULTS
+        from ..disturbances import DEFAULTS
 
         if name == "noise":
             raise ValueError(
@@ -203,7 +203,7 @@ def _is_controller(c) -> bool:
 def _as_controller(c, memo: dict | None = None):
     """A law with its defaults, a plain Python callable as a :class:`~dipc.controllers.PythonController`
     (one per callable in ``memo``, so that runs of the same callable share one law)."""
-    from .controllers import PythonController
+    from ..controllers import PythonController
 
     memo = {} if memo is None else memo
     if isinstance(c, Law):
@@ -275,7 +275,7 @@ def _packed_arrays(laws, packed, kinds=None):
 
 def _old_kinds(kinds):
     """The laws and indices of an earlier release's integer kinds (0 none, 1 LQR, 2 DB-SMC, 3 SMC)."""
-    from .controllers import CONTROLLERS
+    from ..controllers import CONTROLLERS
 
     arr = np.atleast_1d(np.asarray(kinds))
     if arr.ndim != 1 or arr.dtype.kind not in "iu" or np.any(arr < 0) or np.any(arr >= len(_OLD_KINDS)):

@@ -14,7 +14,7 @@ import numbers
 
 import numpy as np
 
-from .params import check_finite
+from ..params import check_finite
 
 __all__ = [
     "Note",

@@ -9,7 +9,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from . import engine, kernels
+from .. import engine, kernels
+from ..tables import DEFAULT_BANDS, SIGNALS, STATE_NAMES
+from ..tasks import DEFAULT_TASK
+from .arguments import check_count, check_seed
 from .batch_inputs import (
     controllers_arrays,
     derive_seeds,
@@ -20,9 +23,6 @@ from .batch_inputs import (
     realisms_array,
     seeds_array,
 )
-from .runargs import check_count, check_seed
-from .tables import DEFAULT_BANDS, SIGNALS, STATE_NAMES
-from .tasks import DEFAULT_TASK
 
 __all__ = ["BatchRuns", "gather_runs", "common_n", "check_bands"]
 

@@ -10,10 +10,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from . import engine
+from .. import engine
+from ..deprecation import renamed_attribute
+from ..tables import STATE_NAMES, STATUS_NAMES, Status
 from .batch_runs import BatchRuns
-from .deprecation import renamed_attribute
-from .tables import STATE_NAMES, STATUS_NAMES, Status
 
 __all__ = ["BatchResult", "collect", "threads"]
 

@@ -9,9 +9,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .deprecation import renamed_attribute
-from .params import DIPCParams
-from .tables import STATE_INDEX, STATE_NAMES, Status
+from ..deprecation import renamed_attribute
+from ..params import DIPCParams
+from ..tables import STATE_INDEX, STATE_NAMES, Status
 
 __all__ = ["SimResult", "controller_info"]
 
@@ -106,7 +106,7 @@ class SimResult:
         return self.x[:, STATE_INDEX[name]]
 
     def metadata(self) -> dict[str, Any]:
-        from . import __version__
+        from .. import __version__
 
         return {
             "dipc_version": __version__,

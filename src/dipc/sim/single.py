@@ -32,13 +32,14 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from . import kernels
-from .controllers.law import Law
-from .loop import RealismLoop, rk4_step, simulate_numpy
-from .model import as_state
-from .params import DIPCParams
-from .realism import Realism
-from .runargs import (
+from .. import kernels
+from ..controllers.law import Law
+from ..model import as_state
+from ..params import DIPCParams
+from ..realism import Realism
+from ..tables import FALL_ANGLE, Status
+from ..tasks import DEFAULT_TASK, check_task, fall_angle
+from .arguments import (
     Note,
     check_backend,
     check_count,
@@ -48,9 +49,8 @@ from .runargs import (
     check_storage,
     recorded_samples,
 )
-from .simresult import SimResult, controller_info
-from .tables import FALL_ANGLE, Status
-from .tasks import DEFAULT_TASK, check_task, fall_angle
+from .loop import RealismLoop, rk4_step, simulate_numpy
+from .result import SimResult, controller_info
 
 __all__ = [
     "SimResult",
@@ -109,7 +109,7 @@ def sample_disturbance(
 def _engine():
     """The compiled engine, or ``None`` where it cannot be imported (then ``backend="auto"`` is numpy)."""
     try:
-        from . import engine  # noqa: PLC0415  (loaded at the first compiled run)
+        from .. import engine  # noqa: PLC0415  (loaded at the first compiled run)
     except ImportError:
         return None
     return engine
@@ -322,7 +322,7 @@ def simulate_reference(
     """
     from scipy.integrate import solve_ivp  # noqa: PLC0415  (kept out of `import dipc`)
 
-    from .model import dynamics
+    from ..model import dynamics
 
     params = DIPCParams() if params is None else params
     if not isinstance(params, DIPCParams):

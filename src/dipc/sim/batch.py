@@ -37,15 +37,15 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from . import engine
+from .. import engine
+from ..deprecation import renamed_keywords
+from ..tables import STATE_NAMES, STATUS_NAMES
+from ..tasks import DEFAULT_TASK, check_task, fall_angle
+from .arguments import Note, check_count, check_horizon, check_storage
 from .batch_inputs import KernelDisturbance, PackedControllers, derive_seeds, stack_controllers
 from .batch_numpy import numpy_runs
 from .batch_result import BatchResult, collect
 from .batch_runs import BatchRuns, check_bands, gather_runs
-from .deprecation import renamed_keywords
-from .runargs import Note, check_count, check_horizon, check_storage
-from .tables import STATE_NAMES, STATUS_NAMES
-from .tasks import DEFAULT_TASK, check_task, fall_angle
 
 __all__ = [
     "simulate_batch",

@@ -17,7 +17,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from . import engine, kernels
+from .. import engine, kernels
 from .loop import simulate_numpy
 
 __all__ = ["numpy_runs", "MIN_RUNS_PER_PROCESS"]

@@ -14,9 +14,9 @@ import math
 
 import numpy as np
 
-from . import kernels
-from .controllers.law import Law
-from .tables import FALL_ANGLE, Status
+from .. import kernels
+from ..controllers.law import Law
+from ..tables import FALL_ANGLE, Status
 
 __all__ = ["rk4_step", "simulate_numpy", "RealismLoop", "applied_force", "advance"]
 
