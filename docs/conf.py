@@ -19,6 +19,7 @@ import pkgutil
 import re
 import shutil
 import sys
+import warnings
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -28,6 +29,7 @@ os.environ.setdefault("MPLBACKEND", "Agg")  # some modules import matplotlib at 
 from sphinx.util import logging  # noqa: E402
 
 import dipc  # noqa: E402  (the installed package: `make install` puts it in .venv)
+from dipc.deprecation import MOVED_MODULES  # noqa: E402
 
 project = "dipc"
 author = "the dipc developers"
@@ -43,7 +45,7 @@ extensions = [
     "docstring_rst",  # docs/_ext: a docstring that is not valid reStructuredText is shown as written
     "sphinx.ext.intersphinx",
     "sphinx.ext.mathjax",
-    "api_polish",  # docs/_ext: links to re-exported names, the module dipc.simulate, long values
+    "api_polish",  # docs/_ext: links to re-exported names, modules shadowed by a re-export, long values
     "cli_reference",  # docs/_ext: `dipc` and every subcommand from dipc.cli.build_parser()
 ]
 
@@ -88,6 +90,12 @@ autodoc_default_options = {
 # dipc/__main__.py runs the CLI when imported (`python -m dipc`); autosummary imports every module
 # it finds, so that one is mocked: never imported, and not listed (it has no API)
 autodoc_mock_imports = ["dipc.__main__"]
+# The modules that moved into dipc.sim (issue 26) keep their old paths for one release, as modules
+# that re-export the names and warn when imported (dipc.deprecation.MOVED_MODULES): they are not
+# part of the reference (the module template leaves them out of the lists of modules), and their
+# warning is not printed when autosummary imports them to list a package's modules.
+MOVED = sorted(MOVED_MODULES)
+warnings.filterwarnings("ignore", message=r"the module dipc\.\S+ is deprecated", category=DeprecationWarning)
 autodoc_member_order = "bysource"
 
 
@@ -99,8 +107,8 @@ def _reexports() -> dict[str, list[str]]:
     out: dict[str, list[str]] = {}
     names = ["dipc"] + [m.name for m in pkgutil.walk_packages(dipc.__path__, "dipc.")]
     for name in names:
-        if any(part.startswith("_") for part in name.split(".")):
-            continue  # dipc.__main__ runs the CLI when imported
+        if any(part.startswith("_") for part in name.split(".")) or name in MOVED_MODULES:
+            continue  # dipc.__main__ runs the CLI when imported; a moved module's old path is left out
         try:
             module = importlib.import_module(name)
         except Exception:  # autosummary reports the module that does not import
@@ -119,7 +127,7 @@ def _reexports() -> dict[str, list[str]]:
     return out
 
 
-autosummary_context = {"dipc_reexports": _reexports()}
+autosummary_context = {"dipc_reexports": _reexports(), "dipc_moved": MOVED}
 autodoc_typehints = "signature"
 autodoc_preserve_defaults = True
 autoclass_content = "class"

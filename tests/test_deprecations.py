@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import importlib
+import inspect
+import re
+import sys
 import warnings
 
 import numpy as np
 import pytest
 
 import dipc
+from dipc.deprecation import MOVED_MODULES
 
 MOVED = {
     "mass_matrix": "dipc.model",
@@ -140,3 +144,20 @@ def test_dynamics_stays_at_the_top_level():
         warnings.simplefilter("error")
         assert dipc.dynamics is dipc.model.dynamics
     assert "dynamics" in dipc.__all__
+
+
+@pytest.mark.parametrize("old", sorted(MOVED_MODULES))
+def test_an_old_module_path_warns_and_holds_the_moved_objects(old, monkeypatch):
+    """The modules that moved into dipc.sim: importing the old path warns (naming the new one), and
+    its names are the objects of the new modules; the function dipc.simulate stays the function."""
+    monkeypatch.delitem(sys.modules, old, raising=False)  # imported already: import it afresh
+    new = MOVED_MODULES[old]
+    with pytest.warns(DeprecationWarning, match=rf"the module {re.escape(old)} is deprecated.*use {re.escape(new)} "):
+        module = importlib.import_module(old)
+    assert module.__all__
+    for name in module.__all__:
+        obj = getattr(module, name)
+        if inspect.isclass(obj) or inspect.isfunction(obj):
+            assert obj.__module__.startswith("dipc.sim."), (name, obj.__module__)
+            assert getattr(importlib.import_module(obj.__module__), name) is obj
+    assert inspect.isfunction(dipc.simulate) and dipc.simulate is dipc.sim.simulate

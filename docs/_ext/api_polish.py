@@ -1,9 +1,10 @@
 """Sphinx extension: small fixes to the generated API reference.
 
-* **A module shadowed by a re-export.**  ``dipc/__init__.py`` imports the function
-  ``dipc.simulate.simulate`` as ``dipc.simulate``, which hides the module of the same name from
-  attribute lookup; autosummary resolves ``dipc.simulate`` by attribute first and would write the
-  module's page as the function's.  Here a name that is an importable module resolves to the module.
+* **A module shadowed by a re-export.**  A package that imports a function under the name of one
+  of its modules hides the module from attribute lookup; autosummary resolves the name by attribute
+  first and would write the module's page as the function's.  Here a name that is an importable
+  module resolves to the module.  (The deprecated module ``dipc.simulate``, beside the function
+  ``dipc.simulate``, is left out of the reference by ``conf.py``: it is never resolved.)
 * **Links to re-exported names.**  Each object is documented once, on the page of the module that
   defines it (``dipc.controllers.dbsmc.DBSMC``); a reference to the name users import
   (``:class:`dipc.DBSMC```) is resolved through the object's ``__module__`` and ``__qualname__`` to

@@ -7,7 +7,7 @@ reproduction.  State order everywhere: ``(x0, x0_dot, phi1, phi1_dot, phi2, phi2
 
 ``import dipc`` imports numpy and numba (the kernels are numba ``register_jitable`` functions that
 run as plain Python here) but compiles nothing; the compiled engine (:mod:`dipc.engine`) is
-loaded at the first compiled run, and :mod:`dipc.batch` (``simulate_batch``, ``BatchResult``) at
+loaded at the first compiled run, and :mod:`dipc.sim.batch` (``simulate_batch``, ``BatchResult``) at
 its first use; dipc's own modules import scipy only where they need it (numba itself may import
 parts of it).
 
@@ -15,7 +15,7 @@ The top level holds what a user reaches for first: the plant's parameters and it
 motion (``dipc.dynamics``, ``x_dot = F(x, u)``), the controllers, the runs and their results.  The rest lives in its module: the model's matrices and linearization in
 :mod:`dipc.model` (``dipc.model.mass_matrix``, ``dipc.model.linearize``, ...), the controller
 registry and ``lqr_design`` in :mod:`dipc.controllers`, ``KernelDisturbance`` and
-``PackedControllers`` in :mod:`dipc.batch`.  Their old top-level names work for one release with
+``PackedControllers`` in :mod:`dipc.sim`.  Their old top-level names work for one release with
 a :class:`DeprecationWarning`.
 """
 
@@ -34,7 +34,7 @@ from .controllers import (
     law,
     make_controller,
 )
-from .deprecation import moved_attribute
+from .deprecation import keep_over_module, moved_attribute
 from .model import dynamics
 from .params import DIPCParams
 from .realism import Realism
@@ -66,7 +66,7 @@ __all__ = [
     "paper_x0",
 ]
 
-_LAZY = {"simulate_batch", "BatchResult"}  # dipc.batch loads the compiled engine
+_LAZY = {"simulate_batch", "BatchResult"}  # dipc.sim.batch loads the compiled engine
 
 # Names that left the top level (issue 26); they work for one release with a DeprecationWarning.
 _MOVED = {
@@ -90,6 +90,10 @@ _MOVED = {
     "KernelDisturbance": "dipc.sim",
     "PackedControllers": "dipc.sim",
 }
+
+# dipc.simulate is the function; the deprecated module of the same name (now dipc.sim) stays
+# importable (``from dipc.simulate import SimResult``) without replacing it
+keep_over_module(__name__, "simulate")
 
 
 def __getattr__(name: str):
