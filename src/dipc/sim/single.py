@@ -79,19 +79,21 @@ def sample_disturbance(
     disturbance, t: NDArray[np.float64], seed: int | None = None, dt: float | None = None
 ) -> NDArray[np.float64]:
     """Disturbance samples at the control instants ``t``: ``None`` -> zeros; an array of ``len(t)``;
-    a callable ``d(t)``; or a :class:`dipc.batch.KernelDisturbance`, generated as
+    a callable ``d(t)``; or a :class:`dipc.sim.KernelDisturbance`, generated as
     :func:`dipc.simulate_batch` generates it for a run with the same ``seed`` (``dt``: the control
     period, default ``t[1] - t[0]``)."""
     if disturbance is None:
         return np.zeros_like(t)
-    batch = sys.modules.get("dipc.batch")  # a KernelDisturbance exists only once dipc.batch is imported
-    if batch is not None and isinstance(disturbance, batch.KernelDisturbance):
+    inputs = sys.modules.get("dipc.sim.batch_inputs")  # a KernelDisturbance exists only once it is imported
+    if inputs is not None and isinstance(disturbance, inputs.KernelDisturbance):
         if seed is None and disturbance.noise_std != 0.0:
             raise ValueError("seed is required for a disturbance with noise_std > 0")
         run_seed = 0 if seed is None else int(seed)
         if dt is None:
             dt = float(t[1] - t[0]) if t.size > 1 else 1.0
-        return batch.engine.disturbance_series(disturbance.packed(), run_seed, t.size, float(dt))
+        from .. import engine  # noqa: PLC0415  (loaded with dipc.sim.batch_inputs)
+
+        return engine.disturbance_series(disturbance.packed(), run_seed, t.size, float(dt))
     if callable(disturbance):
         d = np.array([float(disturbance(float(tk))) for tk in t])
     else:
@@ -171,7 +173,7 @@ def simulate(
         RK4 steps per control period (default 1).
     disturbance : None, callable ``d(t)``, array of ``round(t_final/dt)`` samples, or KernelDisturbance
         Additive actuator force [N], sampled at the control instants and held.  A
-        :class:`dipc.batch.KernelDisturbance` gives the samples that :func:`dipc.simulate_batch`
+        :class:`dipc.sim.KernelDisturbance` gives the samples that :func:`dipc.simulate_batch`
         applies to a run with the same ``seed``.
     u_max : float, optional
         Actuator saturation ``|u_cmd| <= u_max`` [N] before the disturbance is added.
