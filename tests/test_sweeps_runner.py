@@ -65,7 +65,7 @@ def test_other_options_refused_unless_force(tmp_path):
     d.open()
     (tmp_path / "out" / "roa.csv").write_text("x")
     other = SweepDir(tmp_path / "out", {"command": "roa", "options": {"grid": "5x6", "t_final": 1.0}})
-    with pytest.raises(ValueError, match=r"--out: .*other options \(grid\); use --force"):
+    with pytest.raises(ValueError, match=r"^path: .*other options \(grid\); use force=True$"):
         other.check()
     forced = SweepDir(tmp_path / "out", {"command": "roa", "options": {"grid": "5x6", "t_final": 1.0}}, force=True)
     forced.open(["roa.csv"])
@@ -93,7 +93,7 @@ def test_dask_local_cluster_gives_the_same_numbers():
 
 
 def test_scheduler_names_and_missing_dask(monkeypatch):
-    with pytest.raises(ValueError, match="--scheduler must be"):
+    with pytest.raises(ValueError, match="^scheduler must be"):
         runner_mod.check_scheduler("udp://x")
     import builtins
 

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import argparse
 
-from .common import CLIError
+from .common import FLAGS_OF_ARGUMENTS, CLIError
 from .sweep_options import add_sweep_options, print_out_path, resolve_sweep, run_sweep
+
+# The arguments that dipc.sweeps.benchmark's errors name -> the flags (dipc.cli.common.flag_error).
+BENCHMARK_FLAGS = FLAGS_OF_ARGUMENTS | {"criteria": "--criteria"}
 
 
 def register(sub) -> None:
@@ -48,6 +51,7 @@ def run(args: argparse.Namespace) -> int:
         BENCH_OUTPUTS,
         benchmark,
         write_benchmark,
+        BENCHMARK_FLAGS,
         quick=args.quick,
         criteria=names,
         base_realism=spec.get("realism"),

@@ -158,14 +158,26 @@ FLAGS_OF_ARGUMENTS = {
     "chunk_size": "--chunk-size",
     "u_max": "--u-max",
     "track_limit": "--track-limit",
+    "scheduler": "--scheduler",
+}
+
+#: The library's words for an argument inside a message (not at its start) -> the command line's.
+CLI_WORDS = {
+    "; choose another or use force=True": "; choose another or use --force",
+    "); use force=True": "); use --force",
+    "(weights=FILE.npz, or layers=)": "(--set weights=FILE.npz, or layers=)",
+    "has no default; give it a value": "has no default; give it with --set",
 }
 
 
 def flag_error(exc: Exception, flags: dict[str, str] | None = None) -> CLIError:
     """A library's ``ValueError`` as the command line's error: a message that starts with an argument's
     name (``"t_final: ..."``, ``"axes needs ..."``) names its flag instead (``flags``, by default
-    :data:`FLAGS_OF_ARGUMENTS`; a command whose library call has arguments of its own passes its table)."""
+    :data:`FLAGS_OF_ARGUMENTS`; a command whose library call has arguments of its own passes its table),
+    and the library's words of :data:`CLI_WORDS` become the command line's."""
     msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+    for words, cli in CLI_WORDS.items():
+        msg = msg.replace(words, cli)
     for name, flag in (FLAGS_OF_ARGUMENTS if flags is None else flags).items():
         if msg.startswith((f"{name}:", f"{name} ")):
             return CLIError(flag + msg[len(name) :])

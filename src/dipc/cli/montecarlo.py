@@ -4,8 +4,22 @@ from __future__ import annotations
 
 import argparse
 
-from .common import CLIError, finite_float, positive_int
+from .common import FLAGS_OF_ARGUMENTS, CLIError, finite_float, flag_error, positive_int
 from .sweep_options import add_sweep_options, parse_pair, print_out_path, resolve_sweep, run_sweep
+
+# The arguments that dipc.sweeps.montecarlo's errors name -> the flags they come from (dipc.cli.common.flag_error):
+# the fields of Uncertainty, and montecarlo's own.
+UNCERTAINTY_FLAGS = {
+    "mass": "--mass-uncertainty",
+    "length": "--length-uncertainty",
+    "inertia": "--inertia-uncertainty",
+    "x0_spread": "--x0-spread",
+    "friction": "--friction-range",
+    "lag": "--lag-range",
+    "delay": "--delay-range",
+    "sensor_noise": "--sensor-noise-range",
+}
+MONTECARLO_FLAGS = FLAGS_OF_ARGUMENTS | {"n": "--n"}
 
 
 def register(sub) -> None:
@@ -59,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
             sensor_noise=parse_pair(args.sensor_noise_range, "--sensor-noise-range"),
         )
     except ValueError as exc:
-        raise CLIError(str(exc)) from None
+        raise flag_error(exc, UNCERTAINTY_FLAGS) from None
     spec = resolve_sweep(args)
     if unc.has_realism and spec.get("realism") is not None:
         raise CLIError("--lag-range/--delay-range/--sensor-noise-range: not together with the realism options")
@@ -70,6 +84,7 @@ def run(args: argparse.Namespace) -> int:
         MC_OUTPUTS,
         montecarlo,
         write_montecarlo,
+        MONTECARLO_FLAGS,
         n=args.n,
         uncertainty=unc,
         realism=spec.get("realism"),

@@ -23,7 +23,7 @@ import numpy as np
 from ..config import TABLES, ConfigError, Field, check_run_size, table_fields
 from ..config import load_config as _load_config_file
 from ..tables import STATE_NAMES
-from .common import CLIError, parse_assignments, path_arg
+from .common import CLIError, flag_error, parse_assignments, path_arg
 
 __all__ = [
     "STATE_OPTS",
@@ -247,7 +247,7 @@ def controller_from(name: str, settings: dict[str, str], origin: dict[str, str],
             warnings.simplefilter("error", RuntimeWarning)
             return make_controller(name, settings, model)
     except (ValueError, ArithmeticError, RuntimeWarning, np.linalg.LinAlgError) as exc:
-        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        msg = str(flag_error(exc, {}))  # its words, not its arguments: those are origin's
         key = next((k for k in origin if msg.startswith(f"{k} ") or f"{k!r}" in msg), None)
         if key is not None:
             raise CLIError(f"{origin[key]}: {msg}") from None
@@ -300,8 +300,7 @@ def _table_values(src: _Source, name: str) -> tuple[dict[str, Any], dict[str, st
 def _resolve_alias(f: Field, values: dict[str, Any], labels: dict[str, str], given: set[str]) -> None:
     """A deprecated name (``--method``, ``[simulation] method``) sets its field with a warning."""
     target = str(f.alias_of)
-    value = values.pop(f.name)
-    label = labels.pop(f.name)
+    value, label = values.pop(f.name), labels.pop(f.name)
     if f.name not in given:
         return
     given.discard(f.name)
@@ -382,9 +381,8 @@ def _object_kwarg(spec: dict[str, Any], table, src: _Source) -> None:
     values, labels, given = _table_values(src, table.name)
     if not given:
         return
-    first = labels[sorted(given)[0]]
     if table.kwarg not in inspect.signature(simulate).parameters:
-        raise CLIError(f"{first}: this dipc.simulate does not take {table.kwarg} yet")
+        raise CLIError(f"{labels[sorted(given)[0]]}: this dipc.simulate does not take {table.kwarg} yet")
     chosen = {k: values[k] for k in given}
     try:
         spec[table.kwarg] = table.build(chosen) if table.build is not None else chosen

@@ -5,8 +5,14 @@ from __future__ import annotations
 import argparse
 
 from ..tables import STATE_NAMES
-from .common import CLIError, flag_error
+from .common import FLAGS_OF_ARGUMENTS, CLIError, flag_error
 from .sweep_options import add_sweep_options, parse_pair, reach_scheduler, resolve_sweep, sweep_dir
+
+# The arguments that dipc.sweeps.roa's errors name -> the flags (dipc.cli.common.flag_error): ranges[NAME]
+# is --NAME-range, roa_sample's n is --sample (axes and shape, --axes and --grid, are in FLAGS_OF_ARGUMENTS).
+ROA_FLAGS = (
+    FLAGS_OF_ARGUMENTS | {"n": "--sample"} | {f"ranges[{s!r}]": f"--{s.replace('_', '-')}-range" for s in STATE_NAMES}
+)
 
 
 def register(sub) -> None:
@@ -83,15 +89,7 @@ def run(args: argparse.Namespace) -> int:
         "scheduler": args.scheduler,
         "progress": not args.no_progress,
     }
-    # validate the sweep itself before touching --out
-    from ..sweeps import roa_grid_runset, roa_sample_runset
-
-    if args.sample is None:
-        roa_grid_runset(
-            spec["controllers"], axes=axes, ranges=ranges, shape=shape, x0=spec["x0"], params=spec["params"]
-        )
-    else:
-        roa_sample_runset(spec["controllers"], n=1, ranges=ranges, params=spec["params"])
+    _check_sweep(args, spec, axes, ranges, shape)  # the sweep itself before touching --out
     client, close = reach_scheduler(args.scheduler)  # an unreachable scheduler: exit 2 before --out is made
     try:
         if client is not None:
@@ -103,6 +101,21 @@ def run(args: argparse.Namespace) -> int:
     finally:
         close()
     return _finish(args, spec, res, out)
+
+
+def _check_sweep(args, spec, axes, ranges, shape) -> None:
+    """The library's checks of the sweep (its run set, nothing run), its errors naming the flags."""
+    from ..sweeps import roa_grid_runset, roa_sample_runset
+
+    try:
+        if args.sample is None:
+            roa_grid_runset(
+                spec["controllers"], axes=axes, ranges=ranges, shape=shape, x0=spec["x0"], params=spec["params"]
+            )
+        else:
+            roa_sample_runset(spec["controllers"], n=1, ranges=ranges, params=spec["params"])
+    except ValueError as exc:
+        raise flag_error(exc, ROA_FLAGS) from None
 
 
 def _roa(args, spec, axes, ranges, shape, out, common):
@@ -123,7 +136,7 @@ def _roa(args, spec, axes, ranges, shape, out, common):
             )
         return roa_sample(spec["controllers"], n=args.sample, ranges=ranges, seed=args.seed, out_dir=out, **common)
     except ValueError as exc:
-        raise flag_error(exc) from None
+        raise flag_error(exc, ROA_FLAGS) from None
 
 
 def _finish(args, spec, res, out) -> int:

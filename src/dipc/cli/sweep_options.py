@@ -160,7 +160,7 @@ def resolve_sweep(args) -> dict:
         try:
             ctrls.append(make_controller(n, per[n], base.model))
         except ValueError as exc:
-            raise CLIError(f"--set: {exc}") from None
+            raise CLIError(f"--set: {flag_error(exc, {})}") from None
     band = {}
     for key, text in parse_assignments(args.success_band, "--success-band").items():
         try:
@@ -211,7 +211,7 @@ def reach_scheduler(scheduler):
         check_scheduler(scheduler)
         return connect(scheduler, timeout=CONNECT_TIMEOUT_S)
     except ValueError as exc:
-        raise CLIError(str(exc).splitlines()[0]) from None
+        raise flag_error(exc) from None
     except OSError as exc:
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise CLIError(f"--scheduler: cannot reach the Dask scheduler {scheduler}: {msg}") from None
@@ -226,30 +226,31 @@ def sweep_dir(command: str, args, outputs=()):
     try:
         check_scheduler(args.scheduler)
     except ValueError as exc:
-        raise CLIError(str(exc)) from None
+        raise flag_error(exc) from None
     if args.out is None:
         return None
-    d = SweepDir(args.out, manifest_of(command, args), force=args.force)
+    d = SweepDir(args.out, manifest_of(command, args), force=args.force, option="--out")
     try:
         d.check()
     except ValueError as exc:
-        raise CLIError(str(exc)) from None
+        raise flag_error(exc) from None
     if outputs:
         d.open(tuple(outputs) + ("summary.json", "report.md"))
     return d
 
 
-def run_sweep(command: str, args, spec: dict, outputs, sweep, write, **options):
+def run_sweep(command: str, args, spec: dict, outputs, sweep, write, flags=None, **options):
     """The run of ``dipc montecarlo`` and ``dipc benchmark``: the checked ``--out`` directory opened
     for ``outputs`` (:func:`sweep_dir`), ``sweep(controllers, out_dir=..., **options, ...)`` with the
     settings both pass alike (the seed; the initial state, ``None`` for the sweep's default unless one
     was given; the plant, success test and run settings of ``spec`` from :func:`resolve_sweep`;
     ``--scheduler``, ``--chunk-size``, ``--no-progress``), then ``write(out, result, options=...)``.
+    The sweep's errors name the flags of ``flags`` (the command's table, :func:`dipc.cli.common.flag_error`).
     Returns the result and the directory (``None`` without ``--out``)."""
     client, close = reach_scheduler(args.scheduler)
     try:
         out = sweep_dir(command, args, outputs)
-        res = _sweep(sweep, spec, args, out, args.scheduler if client is None else client, options)
+        res = _sweep(sweep, spec, args, out, args.scheduler if client is None else client, options, flags)
     finally:
         close()
     if out is not None:
@@ -257,11 +258,11 @@ def run_sweep(command: str, args, spec: dict, outputs, sweep, write, **options):
     return res, out
 
 
-def _sweep(sweep, spec, args, out, scheduler, options):
+def _sweep(sweep, spec, args, out, scheduler, options, flags):
     try:
         return _call_sweep(sweep, spec, args, out, scheduler, options)
     except ValueError as exc:
-        raise flag_error(exc) from None
+        raise flag_error(exc, flags) from None
 
 
 def _call_sweep(sweep, spec, args, out, scheduler, options):

@@ -39,7 +39,7 @@ def check_path_text(text: Any, option: str) -> str:
     return s
 
 
-def read_toml(path: str | os.PathLike, option: str = "--config") -> dict[str, Any]:
+def read_toml(path: str | os.PathLike, option: str = "path") -> dict[str, Any]:
     """Decode a TOML file; every error names ``option`` and the file."""
     s = check_path_text(path, option)
     p = Path(s)
@@ -81,6 +81,6 @@ def validate(doc: Mapping[str, Any], source: str) -> dict[str, dict[str, Any]]:
     return out
 
 
-def load_config(path: str | os.PathLike, option: str = "--config") -> dict[str, dict[str, Any]]:
+def load_config(path: str | os.PathLike, option: str = "path") -> dict[str, dict[str, Any]]:
     """:func:`read_toml` then :func:`validate` (messages start with the file name)."""
     return validate(read_toml(path, option), str(path))

@@ -37,7 +37,7 @@ class LawController:
             if p.name in values:
                 checked[p.name] = p.check(values[p.name])
             elif p.default is None:
-                raise ValueError(f"controller {law.name!r}: parameter {p.name} has no default; give it with --set")
+                raise ValueError(f"controller {law.name!r}: parameter {p.name} has no default; give it a value")
             else:
                 checked[p.name] = p.default
         if model is not None and not isinstance(model, DIPCParams):

@@ -57,7 +57,7 @@ class MLP(ControllerBase):
         layers = self.layers
         if not layers:
             if self.weights is None:
-                raise ValueError("weights: the MLP needs its weights (--set weights=FILE.npz, or layers=)")
+                raise ValueError("weights: the MLP needs its weights (weights=FILE.npz, or layers=)")
             layers = load_npz(self.weights)
         object.__setattr__(self, "layers", check_layers(layers))
 

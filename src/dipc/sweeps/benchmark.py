@@ -337,7 +337,7 @@ def benchmark(
     names = list(pool) if criteria is None else list(criteria)
     for c in names:
         if c not in pool:
-            raise ValueError(f"--criteria: unknown criterion {c!r}; choose from {', '.join(pool)}")
+            raise ValueError(f"criteria: unknown criterion {c!r}; choose from {', '.join(pool)}")
     crits = {c: pool[c] for c in names}
     rs, table = benchmark_runset(
         controllers, criteria=crits, seed=seed, x0=x0, params=params, t_final=t_final, **settings

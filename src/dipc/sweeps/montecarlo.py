@@ -64,27 +64,18 @@ class Uncertainty:
         return any(r is not None for r in (self.lag, self.delay, self.sensor_noise))
 
     def __post_init__(self) -> None:
-        for name, opt in (
-            ("mass", "--mass-uncertainty"),
-            ("length", "--length-uncertainty"),
-            ("inertia", "--inertia-uncertainty"),
-        ):
+        for name in ("mass", "length", "inertia"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and 0 <= v < 1):
-                raise ValueError(f"{opt} must be in [0, 1), got {v!r}")
+                raise ValueError(f"{name} must be in [0, 1), got {v!r}")
         if not (math.isfinite(self.x0_spread) and self.x0_spread >= 0):
-            raise ValueError(f"--x0-spread must be a non-negative number, got {self.x0_spread!r}")
-        for name, opt in (
-            ("friction", "--friction-range"),
-            ("lag", "--lag-range"),
-            ("delay", "--delay-range"),
-            ("sensor_noise", "--sensor-noise-range"),
-        ):
+            raise ValueError(f"x0_spread must be a non-negative number, got {self.x0_spread!r}")
+        for name in ("friction", "lag", "delay", "sensor_noise"):
             r = getattr(self, name)
             if r is not None:
                 a, b = r
                 if not (math.isfinite(a) and math.isfinite(b) and 0 <= a <= b):
-                    raise ValueError(f"{opt} must be 0 <= A <= B, got {a!r},{b!r}")
+                    raise ValueError(f"{name} must be 0 <= A <= B, got {a!r},{b!r}")
 
 
 def montecarlo_runset(
@@ -92,7 +83,7 @@ def montecarlo_runset(
 ) -> tuple[RunSet, dict[str, np.ndarray]]:
     """The run set (controller-major) and the drawn values of each of the ``n`` cases."""
     if isinstance(n, bool) or int(n) != n or n < 1:
-        raise ValueError(f"--n must be a positive integer, got {n!r}")
+        raise ValueError(f"n must be a positive integer, got {n!r}")
     n = int(n)
     base = params or DIPCParams()
     x_base = paper_x0() if x0 is None else np.asarray(x0, dtype=np.float64).reshape(6)

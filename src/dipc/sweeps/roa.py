@@ -49,9 +49,9 @@ DEFAULT_RANGES: dict[str, tuple[float, float]] = {
 def check_range(name: str, lo: float, hi: float, *, strict: bool) -> tuple[float, float]:
     lo, hi = float(lo), float(hi)
     if not (math.isfinite(lo) and math.isfinite(hi)):
-        raise ValueError(f"--{name.replace('_', '-')}-range must be finite, got {lo!r},{hi!r}")
+        raise ValueError(f"ranges[{name!r}] must be finite, got {lo!r},{hi!r}")
     if hi < lo or (strict and hi == lo):
-        raise ValueError(f"--{name.replace('_', '-')}-range must be increasing (A < B), got {lo!r},{hi!r}")
+        raise ValueError(f"ranges[{name!r}] must be increasing (A < B), got {lo!r},{hi!r}")
     return lo, hi
 
 
@@ -123,7 +123,7 @@ def roa_sample_runset(controllers, *, n: int, ranges=None, seed: int = 0, params
     """``n`` initial states uniform in the box of ``ranges`` (every component; defaults
     :data:`DEFAULT_RANGES`), drawn by ``numpy.random.default_rng(seed)``."""
     if isinstance(n, bool) or int(n) != n or n < 1:
-        raise ValueError(f"--sample must be a positive integer, got {n!r}")
+        raise ValueError(f"n must be a positive integer, got {n!r}")
     ranges = dict(ranges or {})
     box = np.array([check_range(s, *ranges.get(s, DEFAULT_RANGES[s]), strict=False) for s in STATE_NAMES])
     rng = np.random.default_rng(int(seed))

@@ -34,7 +34,7 @@ __all__ = ["SweepDir", "execute", "chunk_bounds", "DEFAULT_CHUNK", "check_schedu
 DEFAULT_CHUNK = 1024
 MANIFEST = "sweep.json"
 CHUNKS = "chunks"
-DASK_MISSING = "--scheduler needs Dask: pip install 'dipc[dask]'"
+DASK_MISSING = "scheduler needs Dask: pip install 'dipc[dask]'"
 
 
 def chunk_bounds(n: int, chunk_size: int) -> list[tuple[int, int]]:
@@ -48,7 +48,7 @@ def check_scheduler(scheduler: str | None) -> None:
     if scheduler is None or not isinstance(scheduler, str):
         return  # None, or a distributed.Client given by the caller
     if scheduler != "local" and not (scheduler.startswith("tcp://") and len(scheduler) > 6):
-        raise ValueError(f"--scheduler must be 'local' or tcp://HOST:PORT, got {scheduler!r}")
+        raise ValueError(f"scheduler must be 'local' or tcp://HOST:PORT, got {scheduler!r}")
     try:
         import distributed  # noqa: F401
     except ImportError:
@@ -62,9 +62,7 @@ class SweepDir:
     clears it, with ``force``) and writes the manifest.
     """
 
-    def __init__(
-        self, path: str | os.PathLike, manifest: dict[str, Any], *, force: bool = False, option: str = "--out"
-    ):
+    def __init__(self, path: str | os.PathLike, manifest: dict[str, Any], *, force: bool = False, option: str = "path"):
         self.path = Path(path)
         self.manifest = json.loads(json.dumps(manifest, sort_keys=True))
         self.force = force
@@ -96,9 +94,9 @@ class SweepDir:
         if self.force:
             return
         if old is None:
-            raise ValueError(f"{opt}: {str(p)!r} is not empty and holds no sweep; choose another or use --force")
+            raise ValueError(f"{opt}: {str(p)!r} is not empty and holds no sweep; choose another or use force=True")
         diff = _differences(old, self.manifest)
-        raise ValueError(f"{opt}: {str(p)!r} holds a sweep with other options ({', '.join(diff)}); use --force")
+        raise ValueError(f"{opt}: {str(p)!r} holds a sweep with other options ({', '.join(diff)}); use force=True")
 
     def _read_manifest(self) -> dict | None:
         try:
