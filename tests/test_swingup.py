@@ -120,7 +120,7 @@ def test_plan_files_round_trip_and_bad_plans(tmp_path, plan):
         read_plan(bad)
     with pytest.raises(ValueError, match="^plan: the swing-up needs its plan"):
         SwingUp()
-    with pytest.raises(ValueError, match="catch must be one of"):
+    with pytest.raises(ValueError, match="^catch: unknown controller 'pid'"):
         SwingUp(trajectory=(plan.t, plan.x, plan.u), catch="pid")
 
 

@@ -95,6 +95,11 @@ def test_a_catch_by_file_name_with_its_parameters(tmp_path, plan, lqr_gains):
     again = pickle.loads(pickle.dumps(ctrl))
     assert again.law.key == ctrl.law.key
     np.testing.assert_array_equal(again.packed(), ctrl.packed())
+    # the sweeps route catch.PARAM to the swing-up
+    argv = ["montecarlo", "--controller", "swingup", "--set", f"plan={plan_file}", "--set", f"catch={law_file}:pd",
+            "--set", f"catch.k={k}", "--task", "swingup", "--phi1", "3.141592653589793", "--phi2", "3.141592653589793",
+            "--u-max", "30", "--track-limit", "1", "--t-final", "2", "--n", "2", "--out", str(tmp_path / "mc")]  # fmt: skip
+    assert main(argv) == 0
 
 
 @pytest.mark.parametrize(

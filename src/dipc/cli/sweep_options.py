@@ -127,7 +127,8 @@ def _settings_for(names: list[str], items: list[str]) -> dict[str, dict[str, str
                 raise CLIError(f"--set {key}: controller {target!r} is not selected by --controller")
             per[target][pname] = value
             continue
-        takers = [n for n in names if pname in controller_params(n)]
+        # NAME.PARAM: a parameter of the controller inside one's parameter NAME (the swing-up's catch)
+        takers = [n for n in names if pname in controller_params(n) or pname.partition(".")[0] in controller_params(n)]
         if not takers:
             raise CLIError(f"--set: no selected controller has a parameter {pname!r}")
         for n in takers:
