@@ -22,7 +22,7 @@ import numpy as np
 from gymnasium import spaces
 
 from .. import kernels
-from ..loop import RealismLoop, advance, applied_force
+from ..sim.loop import RealismLoop, advance, applied_force
 from ..tables import Status
 from . import rules
 from .config import DEFAULT_REWARD_WEIGHTS, OBS_HEADROOM, draw_episode, env_config, observation_high

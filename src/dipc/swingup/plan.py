@@ -233,7 +233,7 @@ def resample(sol: Solution, params: DIPCParams, dt: float):
 def open_loop_check(plan: SwingUpPlan, params: DIPCParams, substeps: int = 1) -> dict:
     """The plan's force applied in open loop (dipc's RK4 at the plan's period, zero-order hold):
     the end state and its distance from the plan's end (the reason the loop needs feedback)."""
-    from ..simulate import simulate  # noqa: PLC0415
+    from ..sim import simulate  # noqa: PLC0415
 
     u = plan.u
 

@@ -86,7 +86,7 @@ def run_swingup(params: DIPCParams | None = None, start=HANGING_X0, *, u_max: fl
     """Plan, track and catch (see the module docstring); ``model``: the design model (default ``params``);
     ``catch``: ``lqr``, ``dbsmc``, ``smc``, another controller's name or ``file.py:attr``, with its
     parameters ``catch_settings`` (``{name: text}``), or a controller object."""
-    from ..simulate import simulate  # noqa: PLC0415
+    from ..sim import simulate  # noqa: PLC0415
 
     params = DIPCParams() if params is None else params
     model = params if model is None else model
