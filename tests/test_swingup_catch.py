@@ -117,6 +117,15 @@ def test_bad_catches_are_refused_naming_catch(catch, settings, message):
         make_catcher(catch, settings)
 
 
+def test_the_missing_plan_names_the_argument_and_the_flag(capsys):
+    with pytest.raises(ValueError, match=r"^plan: the swing-up needs its plan \(plan=plan.csv of dipc swingup"):
+        SwingUp()
+    assert main(["simulate", "--controller", "swingup", "--task", "swingup"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["dipc simulate: error: --set plan: the swing-up needs its plan (--set plan=plan.csv of dipc swingup, "
+                   "or trajectory=)"]  # fmt: skip
+
+
 def test_cli_catch_options(tmp_path, capsys):
     out = tmp_path / "none"
     for argv, message in [

@@ -167,6 +167,7 @@ CLI_WORDS = {
     "); use force=True": "); use --force",
     "(weights=FILE.npz, or layers=)": "(--set weights=FILE.npz, or layers=)",
     "has no default; give it a value": "has no default; give it with --set",
+    "its plan (plan=plan.csv of": "its plan (--set plan=plan.csv of",
 }
 
 

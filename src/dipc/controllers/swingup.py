@@ -181,7 +181,7 @@ class SwingUp(ControllerBase):
         elif self.plan is not None:
             traj = read_plan(self.plan)
         else:
-            raise ValueError("plan: the swing-up needs its plan (--set plan=plan.csv of dipc swingup, or trajectory=)")
+            raise ValueError("plan: the swing-up needs its plan (plan=plan.csv of dipc swingup, or trajectory=)")
         object.__setattr__(self, "trajectory", traj)
         t, x, u = traj
         object.__setattr__(self, "gains", tvlqr(x, u, t[1] - t[0], self.model))
