@@ -2,9 +2,11 @@
 for one release.  ``dipc.simulate``, the function, stays where it is."""
 
 from .deprecation import warn_moved_module
+from .sim.arguments import sample_disturbance
 from .sim.loop import RealismLoop, rk4_step, simulate_numpy
+from .sim.reference import simulate_reference
 from .sim.result import SimResult, controller_info
-from .sim.single import sample_disturbance, simulate, simulate_reference
+from .sim.single import simulate
 from .tables import FALL_ANGLE, Status
 
 __all__ = [

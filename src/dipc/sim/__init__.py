@@ -2,9 +2,11 @@
 
 * :mod:`.single`: :func:`simulate` (backend ``auto``/``compiled``/``numpy``); the compiled engine
   (:mod:`dipc.engine`) is loaded at the first compiled run.
-* :mod:`.loop`: the numpy zero-order-hold loop (never imports the engine); one period of it is
+* :mod:`.loop`: the numpy zero-order-hold loop (never imports the engine), with the integrator of
+  a period as an argument (:class:`.loop.RK4` on the kernels by default); one period of it is
   :func:`.loop.applied_force` / :func:`.loop.advance`, which the Gymnasium env steps with.
-* :mod:`.reference`: :func:`simulate_reference`, the numpy loop with a high-accuracy integrator.
+* :mod:`.reference`: :func:`simulate_reference`, the same numpy loop with ``solve_ivp`` (DOP853)
+  for each period (:class:`.reference.SolveIVP`).
 * :mod:`.result`: :class:`SimResult`; :mod:`.arguments`: the run arguments' checks shared by one
   run and a batch, the bound on what a run stores.
 * :mod:`.batch`: :func:`simulate_batch` in named steps, on :mod:`.batch_inputs` (each per-run
@@ -18,8 +20,9 @@ the batch's are loaded at their first use, as they load the compiled engine.
 
 from __future__ import annotations
 
+from .reference import simulate_reference
 from .result import SimResult
-from .single import simulate, simulate_reference
+from .single import simulate
 
 __all__ = [
     "simulate",

@@ -1,4 +1,5 @@
-"""The run arguments shared by :func:`dipc.simulate` and :func:`dipc.simulate_batch`, checked once.
+"""The run arguments shared by :func:`dipc.simulate`, :func:`dipc.simulate_reference` and
+:func:`dipc.simulate_batch`, checked once.
 
 Every check raises ``ValueError`` with a message that names the argument.  Booleans are not
 numbers here (``substeps=True`` is an error), and neither are strings (``u_max='5'``).
@@ -11,10 +12,16 @@ how much it would need and which option reduces it.
 from __future__ import annotations
 
 import numbers
+import sys
+from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import NDArray
 
-from ..params import check_finite
+from ..controllers.law import Law
+from ..model import as_state
+from ..params import DIPCParams, check_finite
+from ..tasks import check_task, fall_angle
 
 __all__ = [
     "Note",
@@ -29,6 +36,11 @@ __all__ = [
     "recorded_samples",
     "BACKENDS",
     "check_backend",
+    "FLOATS_PER_SAMPLE",
+    "RunArgs",
+    "check_run",
+    "check_controller",
+    "sample_disturbance",
 ]
 
 
@@ -44,6 +56,8 @@ MAX_STORED_FLOATS = 2e8
 MAX_STEPS = 2**53
 #: The values of ``backend``.
 BACKENDS = ("auto", "compiled", "numpy")
+#: Per stored sample of one run: the state (6), the applied force, the command and the time.
+FLOATS_PER_SAMPLE = 9
 
 
 def check_number(name: str, value) -> float:
@@ -105,7 +119,7 @@ def check_storage(floats: float, hint: str) -> None:
     if floats > MAX_STORED_FLOATS:
         raise ValueError(
             f"this run would store {floats:.3g} floats ({floats * 8 / 1e9:.3g} GB), more than the limit of "
-            f"{MAX_STORED_FLOATS:.3g} ({MAX_STORED_FLOATS * 8 / 1e9:.3g} GB, dipc.runargs.MAX_STORED_FLOATS); {hint}"
+            f"{MAX_STORED_FLOATS:.3g} ({MAX_STORED_FLOATS * 8 / 1e9:.3g} GB, dipc.sim.arguments.MAX_STORED_FLOATS); {hint}"
         )
 
 
@@ -134,3 +148,79 @@ def recorded_samples(k_last: int, every: int) -> np.ndarray:
     every``: ``0, every, 2 every, ...`` up to ``k_last``, and ``k_last`` itself (always the last)."""
     idx = np.arange(0, k_last + 1, every)
     return idx if k_last % every == 0 else np.append(idx, k_last)
+
+
+class RunArgs(NamedTuple):
+    """The checked arguments of one run (:func:`check_run`)."""
+
+    params: DIPCParams
+    x: NDArray[np.float64]
+    n: int
+    substeps: int
+    record_every: int
+    u_max: float | None
+    track_limit: float | None
+    task: str
+    fall_angle: float
+    seed: int | None
+
+
+def check_run(
+    params, x0, t_final, dt, *, substeps=1, record_every=1, u_max=None, track_limit=None, task, seed=None
+) -> RunArgs:
+    """The arguments of one run checked, in this order (the first bad one is the error): the plant
+    (``None``: Table 1), the initial state, the horizon (``n`` control periods), ``substeps``,
+    ``record_every``, the limits, the task (and so the fall angle) and the seed."""
+    params = DIPCParams() if params is None else params
+    if not isinstance(params, DIPCParams):
+        raise ValueError(f"params must be a DIPCParams, got {type(params).__name__}")
+    x = as_state(x0, "x0")
+    n = check_horizon(t_final, dt)
+    substeps = check_count("substeps", substeps)
+    record_every = check_count("record_every", record_every)
+    u_max = check_limit("u_max", u_max)
+    track_limit = check_limit("track_limit", track_limit)
+    task = check_task(task)
+    return RunArgs(params, x, n, substeps, record_every, u_max, track_limit, task, fall_angle(task), check_seed(seed))
+
+
+def check_controller(controller):
+    """A controller ``(t, x) -> u`` or ``None``; a :class:`dipc.Law` is its controller with the defaults."""
+    if isinstance(controller, Law):
+        controller = controller.controller()
+    if controller is not None and not callable(controller):
+        raise ValueError(f"controller must be callable (t, x) -> u, got {type(controller).__name__}")
+    return controller
+
+
+def sample_disturbance(
+    disturbance, t: NDArray[np.float64], seed: int | None = None, dt: float | None = None
+) -> NDArray[np.float64]:
+    """Disturbance samples at the control instants ``t``: ``None`` -> zeros; an array of ``len(t)``;
+    a callable ``d(t)``; or a :class:`dipc.sim.KernelDisturbance`, generated as
+    :func:`dipc.simulate_batch` generates it for a run with the same ``seed`` (``dt``: the control
+    period, default ``t[1] - t[0]``)."""
+    if disturbance is None:
+        return np.zeros_like(t)
+    inputs = sys.modules.get("dipc.sim.batch_inputs")  # a KernelDisturbance exists only once it is imported
+    if inputs is not None and isinstance(disturbance, inputs.KernelDisturbance):
+        if seed is None and disturbance.noise_std != 0.0:
+            raise ValueError("seed is required for a disturbance with noise_std > 0")
+        run_seed = 0 if seed is None else int(seed)
+        if dt is None:
+            dt = float(t[1] - t[0]) if t.size > 1 else 1.0
+        from .. import engine  # noqa: PLC0415  (loaded with dipc.sim.batch_inputs)
+
+        return engine.disturbance_series(disturbance.packed(), run_seed, t.size, float(dt))
+    if callable(disturbance):
+        d = np.array([float(disturbance(float(tk))) for tk in t])
+    else:
+        try:
+            d = np.asarray(disturbance, dtype=np.float64).reshape(-1)
+        except (TypeError, ValueError):
+            raise ValueError("disturbance must be None, a callable d(t), samples or a KernelDisturbance") from None
+        if d.shape != t.shape:
+            raise ValueError(f"disturbance array must have {t.size} samples (one per control period), got {d.size}")
+    if not np.all(np.isfinite(d)):
+        raise ValueError("disturbance must be finite at every sample")
+    return d

@@ -10,7 +10,7 @@ Every run is summarised on the fly -- status, failure time, final state and ever
 so memory is ``O(N)`` for any horizon.  Full trajectories are kept only with
 ``summaries_only=False`` (optionally every ``record_every``-th sample).
 
-The forms of each per-run argument are listed in :mod:`dipc.batch_inputs`.  Disturbances:
+The forms of each per-run argument are listed in :mod:`dipc.sim.batch_inputs`.  Disturbances:
 ``None``; one array of ``n = round(t_final/dt)`` samples shared by all runs; an ``(N, n)`` array
 (small ``N``); or in-kernel profiles (:class:`KernelDisturbance`: the ``sinusoid``, ``bias`` and
 ``pulse`` of :mod:`dipc.disturbances` and seeded white Gaussian noise), one for all runs or one
@@ -22,7 +22,7 @@ generator, see :mod:`dipc.engine.noise`), never on threads; with ``seed=S`` the 
 Example
 -------
 >>> import numpy as np, dipc
->>> from dipc.batch import simulate_batch
+>>> from dipc.sim import simulate_batch
 >>> x0s = np.zeros((3, 6)); x0s[:, 2] = [0.1, 0.2, 0.3]
 >>> res = simulate_batch(dipc.DBSMC(), x0s, t_final=1.0)
 >>> res.status.tolist()
@@ -120,7 +120,7 @@ def simulate_batch(
         equal the inputs' N.
     summaries_only : bool
         True (default): no trajectories, ``O(N)`` memory.  False: also ``t, x, u``; refused above
-        :data:`dipc.runargs.MAX_STORED_FLOATS` stored floats (the message says how much it needs).
+        :data:`dipc.sim.arguments.MAX_STORED_FLOATS` stored floats (the message says how much it needs).
     record_every : int
         Keep every ``record_every``-th sample of the trajectories (``n`` must be a multiple; the
         name of :func:`dipc.simulate`'s argument).  ``decimate=`` is its deprecated name (one
@@ -187,62 +187,19 @@ def _allocate(N: int, n: int, decimate: int, summaries_only: bool):
 
 def _run_chunks(runs: BatchRuns, n, dt, substeps, decimate, summ, xs, us, chunk, lanes, progress) -> None:
     """Step 3: the runs in chunks of ``chunk`` through the parallel kernel, with progress."""
-    callback, bar = None, None
-    if callable(progress):
-        callback = progress
-    elif progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=runs.N, desc="batch", unit="run", file=sys.stderr, leave=False, dynamic_ncols=True)
-
-    def sl(a, lo, hi):
-        return a if a.shape[0] == 1 else a[lo:hi]
-
-    r = runs
-    noted: set = set()
-
-    def fallback(law, *args):
-        """A law numba cannot compile: the numpy loop, with one note per law (none for a Python callable)."""
-        if law.jit and law.key not in noted:
-            noted.add(law.key)
-            why = engine.for_law_failure(law)
-            warnings.warn(
-                f"law {law.name!r} does not compile with numba ({why}); its runs go through the numpy loop, "
-                "hundreds of times slower per step (dipc bench: the rows numpy and compiled)",
-                Note,
-                stacklevel=4,
-            )
-        return numpy_runs(law, *args)
-
+    r, fallback = runs, _numpy_fallback()
+    callback, bar = _progress(progress, r.N)
     try:
         for lo in range(0, r.N, chunk):
             hi = min(r.N, lo + chunk)
             engine.run_batch(
-                hi - lo,
-                r.laws,
-                sl(r.kinds, lo, hi),
-                sl(r.cps, lo, hi),
-                sl(r.x0, lo, hi),
-                sl(r.P, lo, hi),
-                n,
-                float(dt),
-                int(substeps),
-                sl(r.ds, lo, hi),
-                sl(r.dps, lo, hi),
-                sl(r.seeds, lo, hi),
-                sl(r.u_maxs, lo, hi),
-                sl(r.track_limits, lo, hi),
-                r.bands,
-                int(decimate),
-                sl(xs, lo, hi),
-                sl(us, lo, hi),
-                summ[lo:hi],
-                lanes=int(lanes),
-                Fs=None if r.Fs is None else sl(r.Fs, lo, hi),
-                rps=None if r.rps is None else sl(r.rps, lo, hi),
-                fallback=fallback,
-                fall_angle=fall_angle(r.task),
-            )
+                hi - lo, r.laws, _rows(r.kinds, lo, hi), _rows(r.cps, lo, hi), _rows(r.x0, lo, hi),
+                _rows(r.P, lo, hi), n, float(dt), int(substeps), _rows(r.ds, lo, hi), _rows(r.dps, lo, hi),
+                _rows(r.seeds, lo, hi), _rows(r.u_maxs, lo, hi), _rows(r.track_limits, lo, hi), r.bands,
+                int(decimate), _rows(xs, lo, hi), _rows(us, lo, hi), summ[lo:hi], lanes=int(lanes),
+                Fs=None if r.Fs is None else _rows(r.Fs, lo, hi), rps=None if r.rps is None else _rows(r.rps, lo, hi),
+                fallback=fallback, fall_angle=fall_angle(r.task),
+            )  # fmt: skip
             if bar is not None:
                 bar.update(hi - lo)
             if callback is not None:
@@ -250,3 +207,40 @@ def _run_chunks(runs: BatchRuns, n, dt, substeps, decimate, summ, xs, us, chunk,
     finally:
         if bar is not None:
             bar.close()
+
+
+def _rows(a, lo: int, hi: int):
+    """Rows ``lo:hi`` of a per-run input, or its one row when it is shared."""
+    return a if a.shape[0] == 1 else a[lo:hi]
+
+
+def _progress(progress, total: int):
+    """``(callback, bar)``: the callback ``(done, total)`` that ``progress`` is, or a progress bar on
+    stderr (``progress=True``), or neither."""
+    if callable(progress):
+        return progress, None
+    if not progress:
+        return None, None
+    from tqdm import tqdm
+
+    return None, tqdm(total=total, desc="batch", unit="run", file=sys.stderr, leave=False, dynamic_ncols=True)
+
+
+def _numpy_fallback():
+    """The engine's ``fallback`` for a law numba cannot compile: the numpy loop, with one note per
+    law (none for a Python callable)."""
+    noted: set = set()
+
+    def fallback(law, *args):
+        if law.jit and law.key not in noted:
+            noted.add(law.key)
+            why = engine.for_law_failure(law)
+            warnings.warn(
+                f"law {law.name!r} does not compile with numba ({why}); its runs go through the numpy loop, "
+                "hundreds of times slower per step (dipc bench: the rows numpy and compiled)",
+                Note,
+                stacklevel=4,  # fallback, engine.run_batch, _run_chunks, simulate_batch
+            )
+        return numpy_runs(law, *args)
+
+    return fallback

@@ -1,7 +1,7 @@
 """The runs of a batch whose law numba cannot compile: the numpy loop, run by run, over processes.
 
 A Python callable ``(t, y) -> u`` (a policy of a learning library, an MPC, a table lookup) or a
-:class:`dipc.Law` that numba cannot compile runs through :func:`dipc.loop.simulate_numpy`, the
+:class:`dipc.Law` that numba cannot compile runs through :func:`dipc.sim.loop.simulate_numpy`, the
 reference loop of :func:`dipc.simulate`, on the batch's own per-run inputs; each run's summary row
 is folded from its trajectory by :func:`dipc.engine.summaries.summary_of_run`, the accumulators of
 the compiled engine, so a run's numbers are those of the same run through :func:`dipc.simulate`

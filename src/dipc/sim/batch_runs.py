@@ -1,5 +1,5 @@
 """Step 1 of :func:`dipc.simulate_batch`: every per-run argument in its array form (the forms of
-:mod:`dipc.batch_inputs`), the common number of runs ``N``, the noise seeds and the settling bands."""
+:mod:`dipc.sim.batch_inputs`), the common number of runs ``N``, the noise seeds and the settling bands."""
 
 from __future__ import annotations
 

@@ -1,5 +1,8 @@
-"""The numpy reference loop of :func:`dipc.simulate`: the semantics of its module docstring in
-readable Python, on the same kernels as the compiled engine (and never importing it).
+"""The numpy zero-order-hold loop of :func:`dipc.simulate` and :func:`dipc.simulate_reference`:
+the semantics of :mod:`dipc.sim.single` in readable Python, on the same kernels as the compiled
+engine (and never importing it).  How a period is integrated is the loop's ``integrator``:
+:class:`RK4` on the kernels (:func:`dipc.simulate`), or ``solve_ivp`` on the matrix form
+(:class:`dipc.sim.reference.SolveIVP`, :func:`dipc.simulate_reference`).
 
 The non-ideal parts (:class:`dipc.Realism`: the sensor with its delay buffer, the actuator lag)
 call the same kernels, in the same order, as :func:`dipc.engine.single.run_one`.  With a sensor
@@ -18,7 +21,7 @@ from .. import kernels
 from ..controllers.law import Law
 from ..tables import FALL_ANGLE, Status
 
-__all__ = ["rk4_step", "simulate_numpy", "RealismLoop", "applied_force", "advance"]
+__all__ = ["rk4_step", "simulate_numpy", "RealismLoop", "applied_force", "advance", "RK4"]
 
 
 def rk4_step(x, u, P, h) -> np.ndarray:
@@ -116,77 +119,114 @@ def _code(x, track_limit, fall_angle) -> int:
     return kernels.failure_code(x, -1.0 if track_limit is None else track_limit, fall_angle)
 
 
-def _row(k: int, every: int) -> int:
-    """The row of sample ``k`` among :func:`dipc.runargs.recorded_samples` (a grid or the tail row)."""
-    return k // every if k % every == 0 else k // every + 1
+class RK4:
+    """The integrator of :func:`dipc.simulate`: over a period, ``substeps`` RK4 steps of
+    ``dt / substeps`` on the kernels (:func:`advance`: the compiled engine's arithmetic, a lagging
+    actuator's force at the stage times, the periodic flush).  ``params``: a :class:`dipc.DIPCParams`
+    or anything with its ``as_array``, ``has_friction`` and ``friction``.
+
+    An integrator of :func:`simulate_numpy` has a ``name`` (``settings["integrator"]``) and
+    ``period(x, ucmd, dk, k, real)``: the state at the end of period ``k`` from ``x`` under the
+    saturated command ``ucmd`` plus the disturbance ``dk`` (``real``: the :class:`RealismLoop`, or
+    ``None``); :class:`dipc.sim.reference.SolveIVP` is the other one.
+    """
+
+    name = "rk4"
+
+    def __init__(self, params, dt: float, substeps: int = 1):
+        self.P = params.as_array()
+        self.F = params.friction() if params.has_friction else None
+        self.h = dt / substeps
+        self.substeps = substeps
+
+    def period(self, x, ucmd, dk, k, real=None) -> np.ndarray:
+        return advance(x, ucmd, dk, self.P, self.F, self.h, self.substeps, k, real)
+
+
+class _Rows:
+    """The stored rows of a run: sample ``k`` of every ``every``-th and the last
+    (:func:`dipc.sim.arguments.recorded_samples`), in a grid and a tail row."""
+
+    def __init__(self, x, n: int, every: int, measured: bool):
+        rows = n // every + 2
+        self.every = every
+        self.xs = np.empty((rows, 6))
+        self.us = np.empty(rows)
+        self.ucs = np.empty(rows)
+        self.ys = np.full((rows, 6), np.nan) if measured else None
+        self.xs[0] = x
+
+    def row(self, k: int) -> int:
+        """The row of sample ``k`` (a grid row, or the tail row after the last grid row)."""
+        return k // self.every if k % self.every == 0 else k // self.every + 1
+
+    def seen(self, k: int, y, last: bool = False) -> None:
+        """What the controller saw at sample ``k``, where ``k`` is stored (and at the ``last``)."""
+        if self.ys is not None and (last or k % self.every == 0):
+            self.ys[self.row(k)] = y
+
+    def sample(self, k: int, uc: float, ua: float) -> None:
+        """The command and the applied force at sample ``k``, where ``k`` is stored."""
+        if k % self.every == 0:
+            self.ucs[k // self.every], self.us[k // self.every] = uc, ua
+
+    def state(self, k: int, x) -> None:
+        """The state at sample ``k``, where ``k`` is stored."""
+        if k % self.every == 0:
+            self.xs[k // self.every] = x
+
+    def end(self, k: int, x, uc: float, ua: float, code: int):
+        """The run ends at sample ``k`` (state ``x``, command ``uc``, force ``ua``), with ``code``:
+        ``(xs, us, ucs, code, k, ys)`` up to its row."""
+        r = self.row(k)
+        self.xs[r], self.ucs[r], self.us[r] = x, uc, ua
+        cut = slice(r + 1)
+        return self.xs[cut], self.us[cut], self.ucs[cut], code, k, None if self.ys is None else self.ys[cut]
 
 
 def simulate_numpy(
     controller, x, params, n, dt, substeps, d, u_max, track_limit, realism=None, seed=0, record_every=1,
-    fall_angle=FALL_ANGLE,
+    fall_angle=FALL_ANGLE, integrator=None,
 ):  # fmt: skip
-    """The reference Python loop.
+    """The numpy zero-order-hold loop.
 
     ``d``: ``n`` disturbance samples, or none (length 0).  Returns ``(xs, us, ucs, code, k_last,
     ys)`` with one row per stored sample (every ``record_every``-th and the last,
-    :func:`dipc.runargs.recorded_samples`), as :func:`dipc.engine.simulate_one`; ``ys``: the measured
-    states the controller saw, or ``None`` without a sensor effect.  ``fall_angle``: the fall check
-    [rad] (:func:`dipc.tasks.fall_angle`; ``inf``: none).
+    :func:`dipc.sim.arguments.recorded_samples`), as :func:`dipc.engine.simulate_one`; ``ys``: the
+    measured states the controller saw, or ``None`` without a sensor effect.  ``fall_angle``: the
+    fall check [rad] (:func:`dipc.tasks.fall_angle`; ``inf``: none).  ``integrator``: how a period
+    is integrated (default :class:`RK4` with ``substeps``).
     """
-    every = record_every
-    P = params.as_array()
-    F = params.friction() if params.has_friction else None
+    step = RK4(params, dt, substeps) if integrator is None else integrator
     real = None if realism is None or realism.is_ideal else RealismLoop(realism, x, n, dt, substeps, seed)
-    act = real is not None and real.act
-    rows = n // every + 2
-    xs = np.empty((rows, 6))
-    us = np.empty(rows)
-    ucs = np.empty(rows)
-    ys = np.full((rows, 6), np.nan) if real is not None and real.sens else None
-    xs[0] = x
-    h = dt / substeps
+    rec = _Rows(x, n, record_every, real is not None and real.sens)
     u_lim = -1.0 if u_max is None else u_max
-    has_d = d.size > 0
-
-    def out(r, code, k):
-        return xs[: r + 1], us[: r + 1], ucs[: r + 1], code, k, (None if ys is None else ys[: r + 1])
-
     code = _code(x, track_limit, fall_angle)
     if code:
-        us[0] = ucs[0] = 0.0
-        return out(0, code, 0)
+        return rec.end(0, x, 0.0, 0.0, code)
     for k in range(n):
         y, trig = (x, None) if real is None else real.measure(k, x)
-        if ys is not None and k % every == 0:
-            ys[k // every] = y
+        rec.seen(k, y)
         uc = _command(controller, k * dt, y, trig)
         ucmd = kernels.saturate(uc, u_lim)
-        dk = d[k] if has_d else 0.0
+        dk = d[k] if d.size else 0.0
         ua = applied_force(ucmd, dk, real)  # with a lagging actuator: its state, plus the disturbance
-        if k % every == 0:
-            ucs[k // every] = uc
-            us[k // every] = ua
-        r = _row(k + 1, every)
+        rec.sample(k, uc, ua)
         if not math.isfinite(ua):
-            xs[r] = np.nan
-            us[r] = ua
-            ucs[r] = uc
-            return out(r, int(Status.DIVERGED), k + 1)
-        x = advance(x, ucmd, dk, P, F, h, substeps, k, real)
+            return rec.end(k + 1, np.nan, uc, ua, int(Status.DIVERGED))
+        x = step.period(x, ucmd, dk, k, real)
         code = _code(x, track_limit, fall_angle)
-        if code or (k + 1) % every == 0:
-            xs[r] = x
         if code:
-            us[r] = ua
-            ucs[r] = uc
-            return out(r, code, k + 1)
+            return rec.end(k + 1, x, uc, ua, code)
+        rec.state(k + 1, x)
+    return _last(controller, x, n, dt, d, u_lim, real, rec)
+
+
+def _last(controller, x, n, dt, d, u_lim, real, rec: _Rows):
+    """Sample ``n`` of a run that completed: what the controller sees and commands at the final
+    state, and the force it would apply (recorded, not applied)."""
     y, trig = (x, None) if real is None else real.measure(n, x)
-    r = _row(n, every)
-    if ys is not None:
-        ys[r] = y
+    rec.seen(n, y, last=True)
     uc = _command(controller, n * dt, y, trig)
-    ua = real.u_state if act else kernels.saturate(uc, u_lim)
-    xs[r] = x
-    ucs[r] = uc
-    us[r] = ua + (d[-1] if has_d else 0.0)
-    return out(r, int(Status.OK), n)
+    ua = real.u_state if real is not None and real.act else kernels.saturate(uc, u_lim)
+    return rec.end(n, x, uc, ua + (d[-1] if d.size else 0.0), int(Status.OK))

@@ -1,4 +1,5 @@
-"""The result of one closed-loop run (:class:`SimResult`) and what it records of the controller."""
+"""The result of one closed-loop run (:class:`SimResult`), what it records of the controller, and the
+result made from the rows a loop stored (:func:`run_result`)."""
 
 from __future__ import annotations
 
@@ -12,15 +13,16 @@ from numpy.typing import NDArray
 from ..deprecation import renamed_attribute
 from ..params import DIPCParams
 from ..tables import STATE_INDEX, STATE_NAMES, Status
+from .arguments import RunArgs, recorded_samples
 
-__all__ = ["SimResult", "controller_info"]
+__all__ = ["SimResult", "controller_info", "run_result"]
 
 
 @dataclass(frozen=True)
 class SimResult:
     """One closed-loop run.
 
-    The same names and conventions as :class:`dipc.batch.BatchResult` (which holds them per run,
+    The same names and conventions as :class:`dipc.BatchResult` (which holds them per run,
     as arrays), all in one place in ``docs/run-results.md``: ``code`` (a
     :class:`dipc.tables.Status`), ``status`` (its JSON label ``ok``, ``fell`` or ``diverged``),
     ``reason`` (``completed``, ``pendulum_fell``, ``left_track`` or ``diverged``),
@@ -141,3 +143,39 @@ def controller_info(controller: Callable) -> tuple[str, dict[str, Any]]:
     name = getattr(controller, "name", None) or getattr(controller, "__name__", type(controller).__name__)
     params = controller.params_dict() if hasattr(controller, "params_dict") else {}
     return str(name), params
+
+
+def run_result(controller, run: RunArgs, dt: float, backend: str, rows, integrator: str = "rk4") -> SimResult:
+    """The :class:`SimResult` of a run with the arguments ``run``, from the rows ``(xs, us, ucs,
+    code, k_last, ys)`` that its loop stored (:func:`dipc.sim.loop.simulate_numpy`,
+    :func:`dipc.engine.simulate_one`); ``y`` and the realism's record are the caller's to add."""
+    xs, us, ucs, code, k_last, _ = rows
+    status = Status(code)
+    m = recorded_samples(k_last, run.record_every)
+    name, cparams = controller_info(controller)
+    settings = {
+        "integrator": integrator,
+        "backend": backend,
+        "dt": dt,
+        "substeps": int(run.substeps),
+        "t_final": float(run.n * dt),
+        "u_max": run.u_max,
+        "track_limit": run.track_limit,
+        "task": run.task,
+        "record_every": int(run.record_every),
+    }
+    return SimResult(
+        t=m * dt,
+        x=xs[: m.size],
+        u=us[: m.size],
+        u_cmd=ucs[: m.size],
+        status=status.label,
+        message=f"completed {run.n} control periods" if status == Status.OK else status.message,
+        t_fail=None if status == Status.OK else float(k_last * dt),
+        controller=name,
+        controller_params=cparams,
+        params=run.params,
+        settings=settings,
+        seed=run.seed,
+        code=status,
+    )

@@ -18,94 +18,38 @@ thousands of seconds never computes with (slow) subnormal numbers (every 64th pe
 comes near that size, and its results are unchanged bit for bit.
 
 Two backends run the same loop with the same kernels: the readable numpy loop
-(:func:`dipc.loop.simulate_numpy`, which never imports the compiled engine) and the compiled
-engine (:mod:`dipc.engine`, loaded at the first compiled run).
+(:func:`dipc.sim.loop.simulate_numpy`, which never imports the compiled engine) and the compiled
+engine (:mod:`dipc.engine`, loaded at the first compiled run).  :func:`dipc.simulate_reference`
+(:mod:`dipc.sim.reference`) is the numpy loop with ``solve_ivp`` for each period.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import sys
 import warnings
 from collections.abc import Callable
 
 import numpy as np
-from numpy.typing import NDArray
 
-from .. import kernels
-from ..controllers.law import Law
-from ..model import as_state
 from ..params import DIPCParams
 from ..realism import Realism
-from ..tables import FALL_ANGLE, Status
-from ..tasks import DEFAULT_TASK, check_task, fall_angle
+from ..tasks import DEFAULT_TASK
 from .arguments import (
+    FLOATS_PER_SAMPLE,
     Note,
+    RunArgs,
     check_backend,
-    check_count,
-    check_horizon,
-    check_limit,
-    check_seed,
+    check_controller,
+    check_run,
     check_storage,
-    recorded_samples,
+    sample_disturbance,
 )
-from .loop import RealismLoop, rk4_step, simulate_numpy
-from .result import SimResult, controller_info
+from .loop import simulate_numpy
+from .result import SimResult, run_result
 
-__all__ = [
-    "SimResult",
-    "simulate",
-    "simulate_numpy",
-    "simulate_reference",
-    "STATUS_OK",
-    "STATUS_FELL",
-    "STATUS_DIVERGED",
-    "FALL_ANGLE",
-    "controller_info",
-    "sample_disturbance",
-    "rk4_step",
-    "RealismLoop",
-]
+__all__ = ["simulate"]
 
-STATUS_OK = Status.OK.label
-STATUS_FELL = Status.FELL.label
-STATUS_DIVERGED = Status.DIVERGED.label
-#: Per stored sample: the state (6), the applied force, the command and the time.
-_FLOATS_PER_SAMPLE = 9
 _STORAGE_HINT = "store every K-th sample with record_every=K (dipc simulate --record-every K), or shorten t_final"
-
-
-def sample_disturbance(
-    disturbance, t: NDArray[np.float64], seed: int | None = None, dt: float | None = None
-) -> NDArray[np.float64]:
-    """Disturbance samples at the control instants ``t``: ``None`` -> zeros; an array of ``len(t)``;
-    a callable ``d(t)``; or a :class:`dipc.sim.KernelDisturbance`, generated as
-    :func:`dipc.simulate_batch` generates it for a run with the same ``seed`` (``dt``: the control
-    period, default ``t[1] - t[0]``)."""
-    if disturbance is None:
-        return np.zeros_like(t)
-    inputs = sys.modules.get("dipc.sim.batch_inputs")  # a KernelDisturbance exists only once it is imported
-    if inputs is not None and isinstance(disturbance, inputs.KernelDisturbance):
-        if seed is None and disturbance.noise_std != 0.0:
-            raise ValueError("seed is required for a disturbance with noise_std > 0")
-        run_seed = 0 if seed is None else int(seed)
-        if dt is None:
-            dt = float(t[1] - t[0]) if t.size > 1 else 1.0
-        from .. import engine  # noqa: PLC0415  (loaded with dipc.sim.batch_inputs)
-
-        return engine.disturbance_series(disturbance.packed(), run_seed, t.size, float(dt))
-    if callable(disturbance):
-        d = np.array([float(disturbance(float(tk))) for tk in t])
-    else:
-        try:
-            d = np.asarray(disturbance, dtype=np.float64).reshape(-1)
-        except (TypeError, ValueError):
-            raise ValueError("disturbance must be None, a callable d(t), samples or a KernelDisturbance") from None
-        if d.shape != t.shape:
-            raise ValueError(f"disturbance array must have {t.size} samples (one per control period), got {d.size}")
-    if not np.all(np.isfinite(d)):
-        raise ValueError("disturbance must be finite at every sample")
-    return d
 
 
 def _engine():
@@ -119,7 +63,7 @@ def _engine():
 
 def _compiles(engine, controller, backend) -> bool:
     """Whether numba compiles ``controller``'s law; with ``backend="auto"`` a law that does not
-    falls back to the numpy loop with a :class:`dipc.runargs.Note` (``"compiled"``: ``ValueError``)."""
+    falls back to the numpy loop with a :class:`dipc.sim.arguments.Note` (``"compiled"``: ``ValueError``)."""
     try:
         engine.engine_of(controller)
     except engine.LawCompileError as exc:
@@ -196,7 +140,7 @@ def simulate(
         result (:func:`dipc.analysis.metrics.run_metrics`) are then those of the stored samples;
         :func:`dipc.simulate_batch` gives the metrics of every sample at any horizon.
     backend : {"auto", "compiled", "numpy"}
-        ``"numpy"``: the readable Python loop (:func:`simulate_numpy`).  ``"compiled"``:
+        ``"numpy"``: the readable Python loop (:func:`dipc.sim.loop.simulate_numpy`).  ``"compiled"``:
         :mod:`dipc.engine` (dipc controllers only).  ``"auto"``: compiled when the controller is
         one of dipc's (or None) and the engine can be imported, else numpy.  Both give the same
         numbers (tested to 1e-12, in practice bitwise).
@@ -217,157 +161,42 @@ def simulate(
     ------
     ValueError
         On bad arguments, and for a run that would store more than
-        :data:`dipc.runargs.MAX_STORED_FLOATS` floats (the message names the argument).
+        :data:`dipc.sim.arguments.MAX_STORED_FLOATS` floats (the message names the argument).
     """
-    params = DIPCParams() if params is None else params
-    if not isinstance(params, DIPCParams):
-        raise ValueError(f"params must be a DIPCParams, got {type(params).__name__}")
-    x = as_state(x0, "x0")
-    n = check_horizon(t_final, dt)
-    substeps = check_count("substeps", substeps)
-    record_every = check_count("record_every", record_every)
-    u_max = check_limit("u_max", u_max)
-    track_limit = check_limit("track_limit", track_limit)
-    fall = fall_angle(check_task(task))
-    seed = check_seed(seed)
+    run = check_run(params, x0, t_final, dt, substeps=substeps, record_every=record_every, u_max=u_max,
+                    track_limit=track_limit, task=task, seed=seed)  # fmt: skip
     backend = check_backend(backend, method)
-    if isinstance(controller, Law):
-        controller = controller.controller()
-    if controller is not None and not callable(controller):
-        raise ValueError(f"controller must be callable (t, x) -> u, got {type(controller).__name__}")
-    if realism is not None and not isinstance(realism, Realism):
-        raise ValueError(f"realism must be a dipc.Realism, got {type(realism).__name__}")
-    if realism is not None:
-        realism.delay_periods(dt, n)  # the delay against dt and the run, before anything runs
-        if seed is None and realism.has_noise:
-            raise ValueError("seed is required for realism with noise_std > 0 (the sensor noise's seed)")
-    extra = 0 if disturbance is None else n
-    check_storage((n // record_every + 2) * _FLOATS_PER_SAMPLE + extra, _STORAGE_HINT)
-    d = np.empty(0) if disturbance is None else sample_disturbance(disturbance, np.arange(n) * dt, seed, dt)
-
+    controller = check_controller(controller)
+    _check_realism(realism, run, dt)
+    extra = 0 if disturbance is None else run.n
+    check_storage((run.n // run.record_every + 2) * FLOATS_PER_SAMPLE + extra, _STORAGE_HINT)
+    d = np.empty(0) if disturbance is None else sample_disturbance(disturbance, np.arange(run.n) * dt, run.seed, dt)
     engine = None if backend == "numpy" else _engine()
     compiled = engine is not None and engine.supports(controller) and _compiles(engine, controller, backend)
     if backend == "compiled" and not compiled:
         why = "the compiled engine cannot be imported" if engine is None else "it needs a controller with a dipc.Law"
         raise ValueError(f"backend='compiled': {why} (or None); a plain Python callable runs with backend='numpy'")
-    run = engine.simulate_one if compiled else simulate_numpy
-    noise_seed = 0 if seed is None else seed  # no noise drawn without a seed (checked above)
-    xs, us, ucs, code, k_last, ys = run(
-        controller, x, params, n, dt, substeps, d, u_max, track_limit, realism, noise_seed, record_every,
-        fall_angle=fall,
+    loop = engine.simulate_one if compiled else simulate_numpy
+    noise_seed = 0 if run.seed is None else run.seed  # no noise drawn without a seed (checked above)
+    rows = loop(
+        controller, run.x, run.params, run.n, dt, run.substeps, d, run.u_max, run.track_limit, realism, noise_seed,
+        run.record_every, fall_angle=run.fall_angle,
     )  # fmt: skip
-    res = _result(controller, params, n, dt, substeps, u_max, track_limit, seed, record_every, compiled,
-                  xs, us, ucs, code, k_last, task)  # fmt: skip
+    res = run_result(controller, run, dt, "compiled" if compiled else "numpy", rows)
     changes = {}
-    if ys is not None:
-        changes["y"] = ys
+    if rows[5] is not None:
+        changes["y"] = rows[5]
     if realism is not None and not realism.is_ideal:
         changes["settings"] = {**res.settings, "realism": realism.to_dict()}
     return dataclasses.replace(res, **changes) if changes else res
 
 
-def _result(
-    controller, params, n, dt, substeps, u_max, track_limit, seed, every, compiled, xs, us, ucs, code, k_last, task
-):  # fmt: skip
-    status = Status(code)
-    m = recorded_samples(k_last, every)
-    name, cparams = controller_info(controller)
-    settings = {
-        "integrator": "rk4",
-        "backend": "compiled" if compiled else "numpy",
-        "dt": dt,
-        "substeps": int(substeps),
-        "t_final": float(n * dt),
-        "u_max": u_max,
-        "track_limit": track_limit,
-        "task": task,
-        "record_every": int(every),
-    }
-    return SimResult(
-        t=m * dt,
-        x=xs[: m.size],
-        u=us[: m.size],
-        u_cmd=ucs[: m.size],
-        status=status.label,
-        message=f"completed {n} control periods" if status == Status.OK else status.message,
-        t_fail=None if status == Status.OK else float(k_last * dt),
-        controller=name,
-        controller_params=cparams,
-        params=params,
-        settings=settings,
-        seed=seed,
-        code=status,
-    )
-
-
-def simulate_reference(
-    controller: Callable[[float, np.ndarray], float] | None,
-    x0,
-    *,
-    params: DIPCParams | None = None,
-    t_final: float = 10.0,
-    dt: float = 1e-3,
-    disturbance=None,
-    u_max: float | None = None,
-    track_limit: float | None = None,
-    task: str = DEFAULT_TASK,
-    seed: int | None = None,
-    rtol: float = 1e-12,
-    atol: float = 1e-12,
-) -> SimResult:
-    """High-accuracy reference: the ZOH loop of :func:`simulate` (same defaults, same failure
-    check), each control period integrated by DOP853 (``scipy.integrate.solve_ivp``).
-
-    Uses :func:`dipc.model.dynamics` (matrix form, ``numpy.linalg.solve``) as the vector field,
-    an implementation independent of the kernels' elimination.  ``settings["integrator"]`` is
-    ``"dop853"``.
-    """
-    from scipy.integrate import solve_ivp  # noqa: PLC0415  (kept out of `import dipc`)
-
-    from ..model import dynamics
-
-    params = DIPCParams() if params is None else params
-    if not isinstance(params, DIPCParams):
-        raise ValueError(f"params must be a DIPCParams, got {type(params).__name__}")
-    x = as_state(x0, "x0")
-    n = check_horizon(t_final, dt)
-    u_max = check_limit("u_max", u_max)
-    track_limit = check_limit("track_limit", track_limit)
-    fall = fall_angle(check_task(task))
-    seed = check_seed(seed)
-    check_storage((n + 2) * _FLOATS_PER_SAMPLE + n, "shorten t_final")
-    d = sample_disturbance(disturbance, np.arange(n) * dt, seed, dt)
-    xs, us, ucs = np.empty((n + 2, 6)), np.empty(n + 2), np.empty(n + 2)
-    xs[0] = x
-    code, k_last = kernels.failure_code(x, -1.0 if track_limit is None else track_limit, fall), 0
-    us[0] = ucs[0] = 0.0
-    uc = ua = 0.0
-    for k in range(n if code == 0 else 0):
-        uc = 0.0 if controller is None else float(controller(k * dt, x.copy()))
-        ua = (uc if u_max is None else min(max(uc, -u_max), u_max)) + d[k]
-        ucs[k], us[k] = uc, ua
-        sol = solve_ivp(
-            lambda _t, y, ua=ua: dynamics(y, ua, params),
-            (k * dt, (k + 1) * dt),
-            x,
-            method="DOP853",
-            rtol=rtol,
-            atol=atol,
-        )
-        if not sol.success:
-            raise RuntimeError(f"solve_ivp failed at t={k * dt}: {sol.message}")
-        x = sol.y[:, -1]
-        xs[k + 1], k_last = x, k + 1
-        code = kernels.failure_code(x, -1.0 if track_limit is None else track_limit, fall)
-        if code:
-            break
-    if code == 0:
-        uc = 0.0 if controller is None else float(controller(n * dt, x.copy()))
-        ua = (uc if u_max is None else min(max(uc, -u_max), u_max)) + d[-1]
-    ucs[k_last], us[k_last] = uc, ua
-    res = _result(controller, params, n, dt, 1, u_max, track_limit, seed, 1, False, xs, us, ucs, code, k_last, task)
-    return _with_settings(res, integrator="dop853", rtol=rtol, atol=atol)
-
-
-def _with_settings(res: SimResult, **changes) -> SimResult:
-    return dataclasses.replace(res, settings={**res.settings, **changes})
+def _check_realism(realism, run: RunArgs, dt) -> None:
+    """``realism``: ``None`` or a :class:`dipc.Realism` whose delay fits ``dt`` and the run, with a
+    seed where it has noise."""
+    if realism is not None and not isinstance(realism, Realism):
+        raise ValueError(f"realism must be a dipc.Realism, got {type(realism).__name__}")
+    if realism is not None:
+        realism.delay_periods(dt, run.n)  # the delay against dt and the run, before anything runs
+        if run.seed is None and realism.has_noise:
+            raise ValueError("seed is required for realism with noise_std > 0 (the sensor noise's seed)")
