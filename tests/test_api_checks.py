@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import dipc
-from dipc import kernels, runargs
+from dipc import kernels
+from dipc.sim import arguments
 from dipc.sim.batch import KernelDisturbance, PackedControllers, simulate_batch, stack_controllers
 from dipc.tables import Status, paper_x0
 
@@ -34,10 +35,10 @@ def test_batch_trajectories_too_big_are_refused():
 
 
 def test_storage_limit_is_one_documented_number():
-    assert runargs.MAX_STORED_FLOATS == 2e8
-    runargs.check_storage(runargs.MAX_STORED_FLOATS, "x")
+    assert arguments.MAX_STORED_FLOATS == 2e8
+    arguments.check_storage(arguments.MAX_STORED_FLOATS, "x")
     with pytest.raises(ValueError, match="1.6 GB"):
-        runargs.check_storage(runargs.MAX_STORED_FLOATS + 1, "x")
+        arguments.check_storage(arguments.MAX_STORED_FLOATS + 1, "x")
 
 
 @pytest.mark.parametrize("backend", ["numpy", "compiled"])
@@ -45,7 +46,7 @@ def test_storage_limit_is_one_documented_number():
 def test_record_every_stores_every_kth_and_the_last_sample(backend, every):
     full = dipc.simulate(dipc.DBSMC(), X0, t_final=0.3, backend=backend)
     part = dipc.simulate(dipc.DBSMC(), X0, t_final=0.3, backend=backend, record_every=every)
-    idx = runargs.recorded_samples(300, every)
+    idx = arguments.recorded_samples(300, every)
     assert idx[-1] == 300 and part.settings["record_every"] == every
     for name in ("t", "x", "u", "u_cmd"):
         np.testing.assert_array_equal(getattr(part, name), getattr(full, name)[idx])

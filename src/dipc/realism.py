@@ -2,7 +2,7 @@
 noise, encoder quantisation and velocity estimation (``docs/realism.md``).
 
 One frozen, validated object, :class:`Realism`, accepted by :func:`dipc.simulate` and
-:func:`dipc.batch.simulate_batch`.  Every effect is off by default (``Realism()`` is the paper's
+:func:`dipc.simulate_batch`.  Every effect is off by default (``Realism()`` is the paper's
 ideal loop: the controller sees the exact state at once and the force acts instantly).  The
 friction of the plant is not here: it is a property of the plant (the ``b*``, ``cf*`` fields of
 :class:`dipc.DIPCParams`).

@@ -36,7 +36,7 @@ from the ZOH trajectory shows it).  They are extra rows, not in ``--json``.
     median of its runs, as for every row; its deviation column is the realism's effect on the
     trajectory, not an error.
 ``compiled-batch``
-    ``dipc.batch.simulate_batch`` of N copies (default 10^4), summaries only, on all cores, in
+    ``dipc.simulate_batch`` of N copies (default 10^4), summaries only, on all cores, in
     lock-step lanes (SIMD across runs).  Alternating with it, the same batch with ``lanes=1``
     (each run on its own) is timed as an extra row, with the ratio.
 

@@ -1,6 +1,6 @@
 """The tables every run reads, declared on import: ``[plant]``, ``[model]``, ``[controller]``,
 ``[simulation]`` and ``[realism]`` (their fields, units, ranges and command-line flags).
-The values of ``[simulation] backend`` are :data:`dipc.runargs.BACKENDS` (one definition)."""
+The values of ``[simulation] backend`` are :data:`dipc.sim.arguments.BACKENDS` (one definition)."""
 
 from __future__ import annotations
 

@@ -25,7 +25,7 @@ __all__ = [
     "BYTES_PER_PERIOD",
 ]
 
-#: Largest memory a single run may store [bytes]: :data:`dipc.runargs.MAX_STORED_FLOATS` floats,
+#: Largest memory a single run may store [bytes]: :data:`dipc.sim.arguments.MAX_STORED_FLOATS` floats,
 #: the limit :func:`dipc.simulate` enforces itself (here checked first, to name the option).
 MAX_RUN_BYTES = int(MAX_STORED_FLOATS) * 8
 #: Most RK4 steps a single run may take (about two minutes on the compiled path at ~50 ns/step).

@@ -16,7 +16,7 @@ per module:
 * :mod:`~dipc.engine.driver` -- the parallel batch of runs one by one;
 * :mod:`~dipc.engine.cost` -- the loop behind the cost of one law evaluation (for ``dipc bench``);
 * :mod:`~dipc.engine.calls` -- the Python entry points: :func:`simulate_one`, :func:`run_batch`
-  (used by :mod:`dipc.batch`), :func:`law_cost`.
+  (used by :mod:`dipc.sim.batch`), :func:`law_cost`.
 
 The names of :mod:`.single`, :mod:`.lanes`, :mod:`.driver` and :mod:`.cost` re-exported here are
 the canonical instance, compiled with no control; ``for_law(law, n).single.run_one`` is a law's.

@@ -77,7 +77,7 @@ def simulate_one(
     """Compiled counterpart of the numpy loop of :func:`dipc.simulate` (same arguments and returns).
 
     ``d``: the disturbance samples (``n``, or 0 for none).  Stores every ``record_every``-th sample
-    and the last one (:func:`dipc.runargs.recorded_samples`): returns ``(xs, us, ucs, code, k_last,
+    and the last one (:func:`dipc.sim.arguments.recorded_samples`): returns ``(xs, us, ucs, code, k_last,
     ys)`` with one row per stored sample; ``ys``: the measured states when ``realism`` has a sensor
     effect and ``measured`` (default), else ``None`` (the same run, without that record).
     ``fall_angle``: the fall check's angle [rad] (:func:`dipc.tasks.fall_angle`; ``inf``: none).
@@ -148,11 +148,11 @@ def run_batch(
     chunksize: int = 4, lanes: int = LANES, queue: int | None = None, Fs=None, rps=None, fallback=None,
     fall_angle: float = FALL_ANGLE,
 ):  # fmt: skip
-    """Low-level parallel batch (validated, C-contiguous inputs; see :func:`dipc.batch.simulate_batch`).
+    """Low-level parallel batch (validated, C-contiguous inputs; see :func:`dipc.simulate_batch`).
 
     ``laws``: the batch's laws, pairs ``(law, length)`` of a :class:`dipc.Law` and the length of its
     parameter vector; ``kinds`` ((R,) int): each run's index into them; ``cps`` ((R, L)): each run's
-    parameter vector, zero-padded to ``L`` (:func:`dipc.batch.stack_controllers`).
+    parameter vector, zero-padded to ``L`` (:func:`dipc.sim.stack_controllers`).
     The runs of each law go through that law's engine.  Summaries only (``xs`` and ``us`` without
     samples) and ``lanes >= 2``: the ideal runs go in queues of ``queue`` runs (default: a quarter
     of the runs per thread, between ``lanes`` and ``64 lanes``) through ``lanes`` lanes in lock step
@@ -161,7 +161,7 @@ def run_batch(
     time.  Both give the same summaries bit for bit.  ``Fs``: the plants' friction ``(R, 6)`` or
     ``None``; ``rps``: the packed realism ``(R, RL_LEN)`` or ``None``.  A law that numba cannot
     compile goes to ``fallback(law, count, per_run, n, dt, substeps, judge, dec, xs, us, summ, Fs, rps)``
-    (the numpy loop, :func:`dipc.batch_numpy.numpy_runs`); without one, :class:`LawCompileError`.
+    (the numpy loop, :func:`dipc.sim.batch_numpy.numpy_runs`); without one, :class:`LawCompileError`.
     ``fall_angle``: every run's fall check [rad] (:func:`dipc.tasks.fall_angle`; ``inf``: none);
     ``judge = (fall_angle, bands)`` is how the loops below get both.
     """

@@ -1,7 +1,7 @@
 """The single-run driver: the zero-order-hold closed loop of one run, compiled.
 
 The law is the one this module was compiled with (:mod:`dipc.engine.law`; one instance of the module
-per law, :func:`dipc.engine.for_law`).  It mirrors :func:`dipc.simulate.simulate`'s numpy loop line for line and calls the same kernels,
+per law, :func:`dipc.engine.for_law`).  It mirrors the numpy loop (:func:`dipc.sim.loop.simulate_numpy`) line for line and calls the same kernels,
 so the two agree to rounding (tested <= 1e-12, in practice bitwise), the realism of
 :class:`dipc.Realism` (actuator lag and slew limit, sensor noise, quantisation, differenced
 velocities, delay) and the plant's friction included.  One difference of form: with a delay of

@@ -142,7 +142,7 @@ def summary_of_run(xs, us, code, K, dt, bands, summ):
     """The summary row of a recorded run (every sample: ``xs`` rows ``0 .. K``, ``us`` the applied
     force of the periods ``0 .. K-1``), folded in the order :func:`dipc.engine.single.run_one` folds
     it, so a run of the numpy loop gets the compiled run's summary (the runs of a batch whose law numba
-    cannot compile, :mod:`dipc.batch_numpy`)."""
+    cannot compile, :mod:`dipc.sim.batch_numpy`)."""
     A0 = acc_init(xs[0, 0])
     A1 = acc_init(xs[0, 2])
     A2 = acc_init(xs[0, 4])

@@ -4,7 +4,7 @@ the success criterion under one name (``docs/run-results.md``).
 A sweep's ``results`` is one float64 array ``(N, len(RESULT_COLUMNS))`` in the run set's order
 (the rows a chunk returns, what the sweeps' files are written from, so those stay the same bytes);
 :meth:`SweepResult.column` reads one column with its type (``code`` as ``int8``
-:class:`dipc.tables.Status` codes, as in :class:`dipc.batch.BatchResult`).
+:class:`dipc.tables.Status` codes, as in :class:`dipc.BatchResult`).
 """
 
 from __future__ import annotations

@@ -71,7 +71,7 @@ def _check_common(axes, shape):
 
 def realism_kw(realism, n: int, k: int, seed: int) -> dict:
     """RunSet fields of one realism shared by ``k`` controllers x ``n`` cases: the same per-case
-    noise seeds (``dipc.batch.derive_seeds(seed, n)``) for every controller."""
+    noise seeds (``dipc.sim.derive_seeds(seed, n)``) for every controller."""
     if realism is None:
         return {}
     from ..sim.batch import derive_seeds

@@ -23,7 +23,7 @@ __all__ = ["RunSet", "run_chunk", "RESULT_COLUMNS", "DIST_NAMES", "pulse_series"
 
 #: Columns of a chunk's result array: status code, failure time (NaN if none), final state, metrics.
 RESULT_COLUMNS: tuple[str, ...] = ("code", "t_fail", *(f"{s}_final" for s in STATE_NAMES), *metric_names())
-#: The fields of :class:`dipc.batch.KernelDisturbance`, the columns of ``RunSet.disturbance``.
+#: The fields of :class:`dipc.sim.KernelDisturbance`, the columns of ``RunSet.disturbance``.
 DIST_NAMES: tuple[str, ...] = tuple(f.name for f in fields(KernelDisturbance))
 #: Runs per engine call when a run set carries explicit pulse trains (bounds their memory).
 PULSE_BATCH = 64

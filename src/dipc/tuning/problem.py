@@ -1,6 +1,6 @@
 """A tuning problem (search space + cost + scenario set + run settings) and its evaluation:
 a whole population of candidates is one run set (:func:`population_runset`, candidates x
-scenarios), run as one :func:`dipc.batch.simulate_batch` call on this machine, or cut into chunks
+scenarios), run as one :func:`dipc.simulate_batch` call on this machine, or cut into chunks
 on a Dask cluster (``client``, :func:`dipc.sweeps.execute`) with the same numbers."""
 
 from __future__ import annotations
