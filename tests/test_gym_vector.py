@@ -223,7 +223,7 @@ def test_same_step_autoreset_is_sync_vector_envs():
             ends += int(m.sum())
     assert ends >= 3
     with pytest.raises(ValueError, match="autoreset_mode"):
-        DIPCVectorEnv(num_envs=2, autoreset_mode="disabled")
+        DIPCVectorEnv(num_envs=2, autoreset_mode="sometimes")
 
 
 def test_threaded_step_is_the_single_env(monkeypatch):
@@ -244,3 +244,80 @@ def test_threaded_step_is_the_single_env(monkeypatch):
     assert vec.unwrapped._pool_size == (min(numba.get_num_threads(), 5) if numba.get_num_threads() > 1 else 0)
     vec.close()
     assert vec.unwrapped._pool is None
+
+
+def _same_steps(vec, sync, steps, rng, low=-1.0, high=1.0):
+    """Step both with the same uniform actions; every returned array equal; the true states seen."""
+    states = []
+    n = vec.num_envs
+    for _ in range(steps):
+        a = rng.uniform(low, high, (n, 1))
+        rv, rs = vec.step(a), sync.step(a)
+        for x, y, what in zip(rv[:4], rs[:4], ("obs", "reward", "terminated", "truncated"), strict=True):
+            assert np.array_equal(x, y), what
+        same_infos(rv[4], rs[4], ["t", "state", "force", "applied_force", "status", "reason", "is_success"])
+        states.append(rv[4]["state"])
+    return np.array(states)
+
+
+def test_lanes_and_one_env_at_a_time_mixed_in_one_step(monkeypatch):
+    """Envs whose drawn friction and lag are 0 go through the SIMD lanes, the others one at a time,
+    within the same step and the same range of envs (37 envs: a part-filled block of lanes; threads
+    claiming ranges of 4): each is the single env."""
+    import dipc.gym.vector as vector
+
+    monkeypatch.setattr(vector, "ENVS_PER_THREAD", 4)
+    mixed = Randomization(plant={"b0": Normal(0.0, 0.2, 0.0, 0.3)}, tau_u=Normal(0.0, 0.01, 0.0, 0.02))
+    vec, sync = both(37, 40, randomization=mixed, realism=dipc.Realism(noise_std=1e-3))
+    assert np.array_equal(vec.reset(seed=5)[0], sync.reset(seed=5)[0])
+    u = vec.unwrapped
+    lane = (u._F == 0.0).all(axis=1) & (u._RP[:, dipc.kernels.RL_ACT] == 0.0)
+    assert lane.any() and not lane.all()
+    _same_steps(vec, sync, 90, np.random.default_rng(2))
+
+
+def test_lanes_redo_a_step_exactly_where_the_stage_offsets_are_large():
+    """One RK4 step of 10 ms a period and a pumping swing-up: the links turn fast enough that the
+    polynomial stage shifts give way to libm's (rk4_step3's rule) in the lanes, still the single env."""
+    vec, sync = both(8, 300, task="swingup", substeps=1, track_limit=None)
+    assert np.array_equal(vec.reset(seed=1)[0], sync.reset(seed=1)[0])
+    states = _same_steps(vec, sync, 250, np.random.default_rng(4))
+    h = vec.unwrapped.config.dt
+    assert h * np.abs(states[:, :, [3, 5]]).max() > 2 * dipc.kernels.SHIFT_POLY_MAX
+
+
+def test_disabled_autoreset_is_sync_vector_envs():
+    """DISABLED: no autoreset; the caller resets the ended episodes with options={'reset_mask': ...}
+    (and seeds for them), as with SyncVectorEnv(autoreset_mode=DISABLED); stepping an ended episode
+    is a ValueError naming it."""
+    mode = gymnasium.vector.AutoresetMode.DISABLED
+    kwargs = {"num_envs": 4, "max_episode_steps": 30, "randomization": RANDOM}
+    vec = gymnasium.make_vec(ID, vectorization_mode="vector_entry_point", autoreset_mode="disabled", **kwargs)
+    sync = gymnasium.make_vec(ID, vectorization_mode="sync", vector_kwargs={"autoreset_mode": mode}, **kwargs)
+    assert vec.metadata["autoreset_mode"] == mode
+    assert np.array_equal(vec.reset(seed=3)[0], sync.reset(seed=3)[0])
+    rng = np.random.default_rng(6)
+    resets = 0
+    for k in range(120):
+        a = rng.uniform(-1, 1, (4, 1))
+        rv, rs = vec.step(a), sync.step(a)
+        for x, y in zip(rv[:4], rs[:4], strict=True):
+            assert np.array_equal(x, y)
+        done = rv[2] | rv[3]
+        if done.any():
+            if resets == 0:
+                with pytest.raises(ValueError, match=r"actions: env \d+'s episode has ended"):
+                    vec.step(a)
+            seed = [100 + k + i for i in range(4)] if resets % 2 else None
+            ov, iv = vec.reset(seed=seed, options={"reset_mask": done})
+            os_, is_ = sync.reset(seed=seed, options={"reset_mask": done})
+            assert np.array_equal(ov, os_)
+            same_infos(iv, is_, ["t", "state", "seed"])
+            m = is_["_randomization"]
+            assert np.array_equal(iv["randomization"]["m_c"][m], is_["randomization"]["m_c"][m])
+            resets += 1
+    assert resets >= 3
+    with pytest.raises(ValueError, match="reset_mask"):
+        vec.reset(options={"reset_mask": np.zeros(4, dtype=bool)})
+    with pytest.raises(ValueError, match="reset_mask"):
+        vec.reset(options={"reset_mask": [True] * 4})
