@@ -39,3 +39,20 @@ def test_quick_row_measures_both_envs_and_skip_leaves_it_out():
     skip = frozenset(names | {"compiled-user-law", "compiled-batch-user-law", "roa", "tune", "vector-env"})
     rep = run_bench(BenchSettings.make_quick(skip=skip))
     assert rep.vector_env is None and rep.json_rows() == []
+
+
+def test_mujoco_row_measures_or_says_why_not():
+    """The optional vector-env-mujoco row: SyncVectorEnv of InvertedDoublePendulum-v5 when MuJoCo is
+    installed (the mujoco extra), otherwise the reason it was skipped; printed either way."""
+    from dipc.bench.vector_env import MUJOCO_ROW, time_mujoco_env
+
+    rate, why = time_mujoco_env(2, 2, 1, lambda _msg: None)
+    v = EnvRate("vector-env", 64, 5, (0.1,))
+    if rate is None:
+        assert why and "mujoco" in why
+        t = VectorEnvTiming(v, v, 1, None, why)
+        assert f"{MUJOCO_ROW}: skipped: {why}" in t.lines() and len(t.json_rows()) == 2
+        return
+    assert not why and rate.method == MUJOCO_ROW and rate.num_envs == 2 and rate.env_steps_per_s > 0
+    t = VectorEnvTiming(v, v, 1, rate)
+    assert t.json_rows()[-1]["method"] == MUJOCO_ROW and "InvertedDoublePendulum-v5" in t.lines()[-1]

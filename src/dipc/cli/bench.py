@@ -23,7 +23,8 @@ def register(sub) -> None:
         "trajectory-steps per second and ratios, and each controller's cost per evaluation; then the "
         "study rows: dipc roa's default grid (roa) and a few CMA-ES generations of "
         "dipc tune --controller lqr --cost itae over 50 scenarios, projected to 2000 evaluations (tune); "
-        "and env-steps per second of the Gymnasium vector env (1024 envs) and of SyncVectorEnv (vector-env).",
+        "and env-steps per second of the Gymnasium vector env (1024 envs), of SyncVectorEnv and, when mujoco "
+        "is installed, of SyncVectorEnv of MuJoCo's InvertedDoublePendulum-v5 (vector-env).",
         epilog="Example: dipc bench --json bench.json",
     )
     p.add_argument(
