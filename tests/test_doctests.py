@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 import dipc
+from dipc.deprecation import MOVED_MODULES
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -18,7 +19,8 @@ ROOT = Path(__file__).resolve().parents[1]
 def _modules() -> list[str]:
     names = ["dipc"]
     for info in pkgutil.walk_packages(dipc.__path__, "dipc."):
-        names.append(info.name)
+        if info.name not in MOVED_MODULES:  # a moved module's old path: its examples run where it went
+            names.append(info.name)
     return sorted(names)
 
 
