@@ -168,7 +168,7 @@ def main(argv=None) -> int:
     p.add_argument("--num-envs", type=int, default=64, help="envs of the vector env (default 64)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--torch-threads", type=int, default=1,
-                   help="torch's threads (default 1; 0 leaves the count numba's threads set)")  # fmt: skip
+                   help="torch's threads (default 1; 0 leaves torch's default)")  # fmt: skip
     p.add_argument("--no-randomization", action="store_true", help="train on the nominal plant and an ideal loop")
     p.add_argument("--out", default="policy.npz", help="the exported MLP law's weights (.npz)")
     args = p.parse_args(argv)
@@ -177,10 +177,10 @@ def main(argv=None) -> int:
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     venv = VecMonitor(sb3_vec_env(args.num_envs, not args.no_randomization, args.seed))
-    venv.reset()
-    venv.step(np.zeros((args.num_envs, 1)))  # the vector env's first step launches numba's threads ...
-    if args.torch_threads > 0:
-        torch.set_num_threads(args.torch_threads)  # ... whose OpenMP start resets the thread count torch shares
+    venv.reset()  # seeded; then one step at zero force (the sequence docs/learning/*.npz were trained with)
+    venv.step(np.zeros((args.num_envs, 1)))
+    if args.torch_threads > 0:  # numba's OpenMP start (dipc's batch engine) sets the count torch shares
+        torch.set_num_threads(args.torch_threads)
     venv = VecNormalize(venv, norm_obs=True, norm_reward=True, clip_obs=np.inf, gamma=0.99)
     model = PPO("MlpPolicy", venv, n_steps=64, batch_size=1024, n_epochs=10, learning_rate=3e-4, gamma=0.99,
                 gae_lambda=0.95, policy_kwargs={"log_std_init": -1.0}, seed=args.seed, device="cpu", verbose=0)  # fmt: skip

@@ -289,13 +289,15 @@ class DIPCVectorEnv(VectorEnv):
 
     def _run(self, mode, a, obs, state, fo, bo, codes, ep_seeds, values) -> None:
         """:func:`dipc.gym.vector_step.step_envs` over every env, without the GIL, on
-        ``numba.get_num_threads()`` threads (the caller and the pool's workers, at least
+        ``NUMBA_NUM_THREADS`` threads (the caller and the pool's workers, at least
         :data:`ENVS_PER_THREAD` envs each): one call per thread, the calls claiming ranges of envs
         from one counter (about :data:`CHUNKS_PER_THREAD` per thread, at most :data:`ENVS_PER_CHUNK`
         envs each) until none is left, so a thread the machine holds up does fewer; waiting
         threads block (no spinning)."""
         n = self.num_envs
-        threads = 1 if numba.config.DISABLE_JIT else max(1, min(numba.get_num_threads(), n // ENVS_PER_THREAD))
+        # numba.config, not numba.get_num_threads(): that would start numba's OpenMP threading layer,
+        # which sets the OpenMP thread count a torch in the same process shares (docs/learning.md)
+        threads = 1 if numba.config.DISABLE_JIT else max(1, min(numba.config.NUMBA_NUM_THREADS, n // ENVS_PER_THREAD))
         chunk = max(1, min(ENVS_PER_CHUNK, n // (threads * CHUNKS_PER_THREAD)))
         args = (np.array([0, n], dtype=np.int64), chunk, mode, a, self._G, self._X, self._U, self._K, self._MEM,
                 self._BUF, self._SSEED, self._P, self._F, self._RP, self._D, self._DLEN, self._static,
