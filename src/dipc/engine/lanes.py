@@ -62,13 +62,14 @@ def run_row(a, i):
 
 
 @jit(inline="always")
-def _lane_state(WS, o, j):
+def lane_state(WS, o, j):
+    """The 6 rows ``o .. o+5`` of lane ``j`` of a workspace (a state) as a tuple."""
     return WS[o, j], WS[o + 1, j], WS[o + 2, j], WS[o + 3, j], WS[o + 4, j], WS[o + 5, j]
 
 
 @jit(inline="always")
-def _lane_params(WS, j):
-    o = _WP
+def lane_params(WS, o, j):
+    """The 10 rows ``o .. o+9`` of lane ``j`` (the plant parameters, :meth:`dipc.DIPCParams.as_array`) as a tuple."""
     return (
         WS[o, j],
         WS[o + 1, j],
@@ -108,7 +109,7 @@ def _lanes_law(WS, W, dt):
     for j in range(W):
         WS[_WUC, j] = LAW_T(
             WS[_WK, j] * dt,
-            _lane_state(WS, _WX, j),
+            lane_state(WS, _WX, j),
             LANE_PARAMS(WS, _WCP, j),
             WS[_WS, j],
             WS[_WS + 1, j],
@@ -118,12 +119,14 @@ def _lanes_law(WS, W, dt):
 
 
 @jit(inline="always")
-def _lanes_trig(WS, W):
+def lanes_trig(WS, W, ox, os):
+    """Rows ``os .. os+3`` of lanes ``0 .. W-1``: the sines and cosines (libm) of both angles of the
+    state in rows ``ox .. ox+5``."""
     for j in range(W):
-        WS[_WS, j] = math.sin(WS[_WX + 2, j])
-        WS[_WS + 1, j] = math.cos(WS[_WX + 2, j])
-        WS[_WS + 2, j] = math.sin(WS[_WX + 4, j])
-        WS[_WS + 3, j] = math.cos(WS[_WX + 4, j])
+        WS[os, j] = math.sin(WS[ox + 2, j])
+        WS[os + 1, j] = math.cos(WS[ox + 2, j])
+        WS[os + 2, j] = math.sin(WS[ox + 4, j])
+        WS[os + 3, j] = math.cos(WS[ox + 4, j])
 
 
 @jit(inline="always")
@@ -135,10 +138,10 @@ def _lanes_rk4(WS, h, W):
         for i in range(6):
             WS[_WXO + i, j] = WS[_WX + i, j]
     for j in range(W):
-        x = _lane_state(WS, _WX, j)
+        x = lane_state(WS, _WX, j)
         ua = WS[_WUA, j]
         r, m = kernels.rk4_stages(
-            x, ua, _lane_params(WS, j), h, WS[_WS, j], WS[_WS + 1, j], WS[_WS + 2, j], WS[_WS + 3, j], False
+            x, ua, lane_params(WS, _WP, j), h, WS[_WS, j], WS[_WS + 1, j], WS[_WS + 2, j], WS[_WS + 3, j], False
         )
         if not math.isfinite(ua):
             r = (np.nan, np.nan, np.nan, np.nan, np.nan, np.nan)
@@ -156,9 +159,9 @@ def _lanes_rk4(WS, h, W):
     for j in range(W):
         if not (WS[_WM, j] < kernels.SHIFT_POLY_MAX):
             r = kernels.rk4_step_t(
-                _lane_state(WS, _WXO, j),
+                lane_state(WS, _WXO, j),
                 WS[_WUA, j],
-                _lane_params(WS, j),
+                lane_params(WS, _WP, j),
                 h,
                 WS[_WS, j],
                 WS[_WS + 1, j],
@@ -174,7 +177,7 @@ def _lanes_flush(WS, W):
     """:func:`dipc.kernels.flush_tiny` of the lanes whose period is due (as the single-run loop)."""
     for j in range(W):
         if kernels.flush_due(np.int64(WS[_WK, j])):
-            r = kernels.flush_tiny(_lane_state(WS, _WX, j))
+            r = kernels.flush_tiny(lane_state(WS, _WX, j))
             for i in range(6):
                 WS[_WX + i, j] = r[i]
 
@@ -214,7 +217,7 @@ def _lane_measure(WS, j, n, b0, b1, b2, fall):
     lanes vectorises.  Sets ``_WEND`` when the run ends at this sample (it failed, or ``k == n``).
     """
     k = WS[_WK, j]  # a float: exact, and the accumulators' arithmetic gives what run_one's integer k gives
-    x = _lane_state(WS, _WX, j)
+    x = lane_state(WS, _WX, j)
     A0 = _acc_load(WS, _WACC, j)
     A1 = _acc_load(WS, _WACC + 8, j)
     A2 = _acc_load(WS, _WACC + 16, j)
@@ -268,7 +271,7 @@ def lanes_queue(
                 write_summary(
                     np.int64(WS[_WCODE, j]),
                     np.int64(WS[_WKLAST, j]),
-                    _lane_state(WS, _WX, j),
+                    lane_state(WS, _WX, j),
                     _acc_load(WS, _WACC, j),
                     _acc_load(WS, _WACC + 8, j),
                     _acc_load(WS, _WACC + 16, j),
@@ -290,7 +293,7 @@ def lanes_queue(
         if live == 0:
             break
         # ---- control over [t_k, t_k+1) of every lane
-        _lanes_trig(WS, W)
+        lanes_trig(WS, W, _WX, _WS)
         _lanes_law(WS, W, dt)
         if has_d or has_dp:
             for j in range(W):
@@ -318,7 +321,7 @@ def lanes_queue(
             WS[o + 3, j] = r[3]
         _lanes_rk4(WS, h, W)
         for _ in range(substeps - 1):
-            _lanes_trig(WS, W)
+            lanes_trig(WS, W, _WX, _WS)
             _lanes_rk4(WS, h, W)
         _lanes_flush(WS, W)
         for j in range(W):

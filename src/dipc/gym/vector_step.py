@@ -45,6 +45,7 @@ from numba.core.extending import intrinsic
 
 from .. import kernels
 from ..engine.cache import jit, law_cache_dir
+from ..engine.lanes import lane_params, lane_state, lanes_trig
 from . import rules
 from .vector_draws import draw_episode_row
 
@@ -227,35 +228,19 @@ with law_cache_dir(f"gym-vector-{SOURCE_KEY}"):
         _finish(i, x, k + 1, a, force, d, applied, rp, SSEED, MEM, BUF, cfg, W, HIGH, OBS, STATE, FO, BO, CODES)
 
     @jit(inline="always")
-    def _lane_state(WS, o, j):
-        return WS[o, j], WS[o + 1, j], WS[o + 2, j], WS[o + 3, j], WS[o + 4, j], WS[o + 5, j]
-
-    @jit(inline="always")
-    def _lane_params(WS, j):
-        o = _WP
-        return (
-            WS[o, j], WS[o + 1, j], WS[o + 2, j], WS[o + 3, j], WS[o + 4, j],
-            WS[o + 5, j], WS[o + 6, j], WS[o + 7, j], WS[o + 8, j], WS[o + 9, j],
-        )  # fmt: skip
-
-    @jit(inline="always")
     def _lanes_period(WS, nl, h, substeps):
         """``substeps`` RK4 steps of lanes ``0 .. nl-1`` with their forces held: per substep the
         sines and cosines (libm), the polynomial RK4 over the lanes (SIMD), and the exact step of
         any lane whose stage offsets reached ``SHIFT_POLY_MAX`` (:func:`dipc.kernels.rk4_step3`'s
         rule, so each lane's state is the single env's)."""
         for _ in range(substeps):
-            for j in range(nl):
-                WS[_WS, j] = math.sin(WS[_WX + 2, j])
-                WS[_WS + 1, j] = math.cos(WS[_WX + 2, j])
-                WS[_WS + 2, j] = math.sin(WS[_WX + 4, j])
-                WS[_WS + 3, j] = math.cos(WS[_WX + 4, j])
+            lanes_trig(WS, nl, _WX, _WS)
             for j in range(nl):
                 for c in range(6):
                     WS[_WXO + c, j] = WS[_WX + c, j]
             for j in range(nl):
                 r, m = kernels.rk4_stages(
-                    _lane_state(WS, _WXO, j), WS[_WUA, j], _lane_params(WS, j), h, WS[_WS, j], WS[_WS + 1, j],
+                    lane_state(WS, _WXO, j), WS[_WUA, j], lane_params(WS, _WP, j), h, WS[_WS, j], WS[_WS + 1, j],
                     WS[_WS + 2, j], WS[_WS + 3, j], False,
                 )  # fmt: skip
                 WS[_WX, j] = r[0]
@@ -275,7 +260,7 @@ with law_cache_dir(f"gym-vector-{SOURCE_KEY}"):
             for j in range(nl):
                 if not (WS[_WM, j] < kernels.SHIFT_POLY_MAX):
                     r, _ = kernels.rk4_stages(
-                        _lane_state(WS, _WXO, j), WS[_WUA, j], _lane_params(WS, j), h, WS[_WS, j],
+                        lane_state(WS, _WXO, j), WS[_WUA, j], lane_params(WS, _WP, j), h, WS[_WS, j],
                         WS[_WS + 1, j], WS[_WS + 2, j], WS[_WS + 3, j], True,
                     )  # fmt: skip
                     for c in range(6):
@@ -302,7 +287,7 @@ with law_cache_dir(f"gym-vector-{SOURCE_KEY}"):
         for j in range(nl):
             i = idx[j]
             k = K[i]
-            x = _lane_state(WS, _WX, j)
+            x = lane_state(WS, _WX, j)
             if kernels.flush_due(k):
                 x = kernels.flush_tiny(x)
             for c in range(6):
